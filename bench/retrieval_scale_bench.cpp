@@ -25,19 +25,12 @@
 #include "bench/bench_support.h"
 #include "salient/retrieval/d2.h"
 #include "salient/retrieval/search.h"
+#include "salient/retrieval/synthetic.h"
 
 namespace {
 
 using namespace salient;
 using namespace salient::retrieval;
-
-Eigen::Vector3d random_direction(Xoshiro256StarStar& rng)
-{
-    const double z = 2.0 * rng.next_double() - 1.0;
-    const double phi = 2.0 * std::numbers::pi * rng.next_double();
-    const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
-    return {s * std::cos(phi), s * std::sin(phi), z};
-}
 
 // One generated shape: 1 to 10 parts, salience values uniform in [0, 1].
 SearchEntry random_entry(Xoshiro256StarStar& rng, std::int64_t id)
@@ -45,16 +38,7 @@ SearchEntry random_entry(Xoshiro256StarStar& rng, std::int64_t id)
     SearchEntry e;
     e.id = id;
     e.path = "synthetic-" + std::to_string(id);
-    const auto parts = static_cast<int>(1 + rng.next() % 10);
-    for (int i = 0; i < parts; ++i)
-    {
-        SpherePart p;
-        p.representative = random_direction(rng);
-        p.protrusion = rng.next_double();
-        p.boundary_strength = rng.next_double();
-        p.relative_size = rng.next_double();
-        e.parts.push_back(p);
-    }
+    e.parts = random_sphere_parts(rng, 1 + rng.next() % 10);
     return e;
 }
 

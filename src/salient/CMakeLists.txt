@@ -91,6 +91,7 @@ salient_add_module(NAME retrieval
     retrieval/evaluation.cpp
     retrieval/indexer.cpp
     retrieval/search.cpp
+    retrieval/synthetic.cpp
   DEPS decompose salience mesh
   PRIVATE_DEPS TBB::tbb CGAL::CGAL SQLite::SQLite3 PkgConfig::SODIUM
 )

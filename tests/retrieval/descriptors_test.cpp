@@ -18,17 +18,10 @@
 #include "salient/core/error.h"
 #include "salient/mesh/geodesics.h"
 #include "salient/retrieval/d2.h"
+#include "salient/retrieval/synthetic.h"
 
 namespace salient::retrieval {
 namespace {
-
-Eigen::Vector3d random_direction(Xoshiro256StarStar& rng)
-{
-    const double z = 2.0 * rng.next_double() - 1.0;
-    const double phi = 2.0 * std::numbers::pi * rng.next_double();
-    const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
-    return {s * std::cos(phi), s * std::sin(phi), z};
-}
 
 double great_circle(const Eigen::Vector3d& a, const Eigen::Vector3d& b)
 {
@@ -317,6 +310,62 @@ TEST(Descriptors, RejectsBadInput)
     EXPECT_THROW((void)b.build_weighted(positions, weights, Channel::Relation,
                                         Spread::Exact),
                  InputError);
+}
+
+TEST(SyntheticParts, DrawsAreUniformAndInRange)
+{
+    Xoshiro256StarStar rng(5);
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    constexpr int kDraws = 4000;
+    for (int i = 0; i < kDraws; ++i)
+    {
+        const Eigen::Vector3d d = random_direction(rng);
+        EXPECT_NEAR(d.norm(), 1.0, 1e-12);
+        mean += d;
+    }
+    // the mean of n uniform directions has standard deviation 1/sqrt(3n)
+    // per coordinate: 0.009 here
+    EXPECT_LT((mean / kDraws).norm(), 0.05);
+    for (int i = 0; i < 50; ++i)
+    {
+        const Eigen::Matrix3d r = random_rotation(rng);
+        EXPECT_TRUE((r.transpose() * r).isIdentity(1e-12));
+        EXPECT_NEAR(r.determinant(), 1.0, 1e-12);
+    }
+    const std::vector<SpherePart> parts = random_sphere_parts(rng, 200, 0.2);
+    ASSERT_EQ(parts.size(), 200U);
+    double lowest = 1.0;
+    for (const SpherePart& p : parts)
+    {
+        for (const double v :
+             {p.protrusion, p.boundary_strength, p.relative_size})
+        {
+            EXPECT_GE(v, 0.2);
+            EXPECT_LT(v, 1.0);
+            lowest = std::min(lowest, v);
+        }
+        EXPECT_FALSE(p.centroid.has_value());
+    }
+    EXPECT_LT(lowest, 0.25) << "values reach down to the minimum";
+    EXPECT_TRUE(random_sphere_parts(rng, 0).empty());
+    EXPECT_THROW((void)random_sphere_parts(rng, 3, 1.5), InvalidOptions);
+    EXPECT_THROW((void)random_sphere_parts(rng, 3, std::nan("")),
+                 InvalidOptions);
+}
+
+TEST(SyntheticParts, ASeedNamesASet)
+{
+    Xoshiro256StarStar a(77);
+    Xoshiro256StarStar b(77);
+    const std::vector<SpherePart> x = random_sphere_parts(a, 6);
+    const std::vector<SpherePart> y = random_sphere_parts(b, 6);
+    ASSERT_EQ(x.size(), y.size());
+    for (std::size_t i = 0; i < x.size(); ++i)
+    {
+        EXPECT_EQ(x[i].representative, y[i].representative);
+        EXPECT_EQ(x[i].protrusion, y[i].protrusion);
+        EXPECT_EQ(x[i].relative_size, y[i].relative_size);
+    }
 }
 
 }  // namespace

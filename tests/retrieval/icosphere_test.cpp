@@ -19,18 +19,10 @@
 #include "salient/core/error.h"
 #include "salient/mesh/topology.h"
 #include "salient/retrieval/d2.h"
+#include "salient/retrieval/synthetic.h"
 
 namespace salient::retrieval {
 namespace {
-
-Eigen::Vector3d random_direction(Xoshiro256StarStar& rng)
-{
-    // uniform on the sphere: z uniform in [-1, 1], longitude uniform
-    const double z = 2.0 * rng.next_double() - 1.0;
-    const double phi = 2.0 * std::numbers::pi * rng.next_double();
-    const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
-    return {s * std::cos(phi), s * std::sin(phi), z};
-}
 
 double great_circle(const Eigen::Vector3d& a, const Eigen::Vector3d& b)
 {

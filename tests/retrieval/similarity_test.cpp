@@ -22,44 +22,15 @@
 #include "salient/retrieval/d2.h"
 #include "salient/retrieval/descriptors.h"
 #include "salient/shapes/shapes.h"
+#include "salient/retrieval/synthetic.h"
 
 namespace salient::retrieval {
 namespace {
 
-Eigen::Vector3d random_direction(Xoshiro256StarStar& rng)
-{
-    const double z = 2.0 * rng.next_double() - 1.0;
-    const double phi = 2.0 * std::numbers::pi * rng.next_double();
-    const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
-    return {s * std::cos(phi), s * std::sin(phi), z};
-}
-
-// Uniform random rotation (Shoemake's unit quaternion).
-Eigen::Matrix3d random_rotation(Xoshiro256StarStar& rng)
-{
-    const double u1 = rng.next_double();
-    const double a = 2.0 * std::numbers::pi * rng.next_double();
-    const double b = 2.0 * std::numbers::pi * rng.next_double();
-    const Eigen::Quaterniond q(
-        std::sqrt(u1) * std::cos(b), std::sqrt(1.0 - u1) * std::sin(a),
-        std::sqrt(1.0 - u1) * std::cos(a), std::sqrt(u1) * std::sin(b));
-    return q.normalized().toRotationMatrix();
-}
-
 // K parts at random positions with random salience in [0.2, 1].
 std::vector<SpherePart> random_parts(Xoshiro256StarStar& rng, int k)
 {
-    std::vector<SpherePart> parts;
-    for (int i = 0; i < k; ++i)
-    {
-        SpherePart p;
-        p.representative = random_direction(rng);
-        p.protrusion = 0.2 + 0.8 * rng.next_double();
-        p.boundary_strength = 0.2 + 0.8 * rng.next_double();
-        p.relative_size = 0.2 + 0.8 * rng.next_double();
-        parts.push_back(p);
-    }
-    return parts;
+    return random_sphere_parts(rng, static_cast<std::size_t>(k), 0.2);
 }
 
 std::vector<SpherePart> transformed(const std::vector<SpherePart>& parts,
