@@ -64,6 +64,7 @@ int main(int argc, char** argv)
     std::string strategies =
         "relation,protrusion,boundary,size,combined,d2,combined-d2";
     std::size_t timed_queries = 20;
+    bool latency_only = false;
     app.add_option("--data", data, "Folder of meshes")->required();
     app.add_option("--labels", labels_csv, "mesh,class CSV")->required();
     app.add_option("--db", db, "Database (created or reused)");
@@ -71,6 +72,8 @@ int main(int argc, char** argv)
     app.add_option("--strategies", strategies, "Comma-separated strategies");
     app.add_option("--timed-queries", timed_queries,
                    "Queries timed one at a time per strategy");
+    app.add_flag("--latency-only", latency_only,
+                 "Time the queries, skip the leave-one-out scores");
     CLI11_PARSE(app, argc, argv);
 
     std::unordered_map<std::string, std::string> labels;
@@ -151,6 +154,14 @@ int main(int argc, char** argv)
             times.push_back(
                 std::chrono::duration<double>(Clock::now() - t0).count());
             evaluations += static_cast<double>(r.exact_evaluations);
+        }
+        if (latency_only)
+        {
+            std::printf("| %s | | | | | | %.1f | %.1f |\n", name.c_str(),
+                        1e3 * median(times),
+                        evaluations / static_cast<double>(timed));
+            std::fflush(stdout);
+            continue;
         }
         // scores: full rankings, queries in parallel
         opt.top = std::max<std::size_t>(index.size() - 1, 1);

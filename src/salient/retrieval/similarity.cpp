@@ -640,15 +640,59 @@ void check_tables(const CorrespondenceTables& tables, const Descriptor& a,
 // eps = 2^-53: below 1e-11), so a bound times (1 + kPruneSlack) is never
 // below the score as eq. (3.4) sums it in facet order.
 constexpr double kPruneSlack = 1e-9;
+// The staged partial sums are kept in single precision (the loops over the
+// rotations then vectorise: about ten times faster than in double, measured
+// on 7680 rotations). A float sum of K non-negative terms, each exact in
+// float, is within gamma_K = K u / (1 - K u) of the exact sum (u = 2^-24),
+// so partial (1 + 2 K u) bounds it from above for K u <= 1/2 (K <= 65 536
+// facets here). Only the pruning reads these sums; every score is summed
+// again in double (full_dist).
+double float_sum_bound(float partial, std::size_t terms)
+{
+    return static_cast<double>(partial) *
+           (1.0 + 2.0 * static_cast<double>(terms) * 0x1p-24);
+}
 // The first stage of the table search sums this many of A's heaviest
 // facets for every rotation; each further stage doubles the count.
 constexpr std::size_t kFirstStageFacets = 8;
+// partial[r] += min(av, src[col[r]]) for every rotation r < count, or for
+// the rotations r = rot[i] still in the running. The restrict qualifiers
+// tell the compiler that the sums do not alias the values they gather, so
+// the loop over every rotation vectorises.
+void add_column(const std::uint16_t* __restrict col,
+                const float* __restrict src, float av,
+                float* __restrict partial, std::size_t count)
+{
+    for (std::size_t i = 0; i < count; ++i)
+    {
+        partial[i] += std::min(av, src[col[i]]);
+    }
+}
+
+void add_column(const std::uint16_t* __restrict col,
+                const std::uint32_t* __restrict rot,
+                const float* __restrict src, float av,
+                float* __restrict partial, std::size_t count)
+{
+    for (std::size_t i = 0; i < count; ++i)
+    {
+        const std::uint32_t r = rot[i];
+        partial[r] += std::min(av, src[col[r]]);
+    }
+}
+
 // Rotations evaluated in full after each stage (the best partial sums), to
 // raise the pruning threshold early.
 constexpr std::size_t kProbesPerStage = 4;
+// While at least 1/kDenseShare of the rotations are in the running, a stage
+// adds to every rotation's sum (dropped ones too, harmlessly): the loop in
+// table order vectorises, and beats the gather through the list of the
+// live ones.
+constexpr std::size_t kDenseShare = 4;
 
 // The rotations of one pass (plain or mirrored B) still in the running,
-// with their partial sums over A's heaviest facets.
+// and the partial sums over A's heaviest facets of every rotation (indexed
+// by rotation; those of dropped rotations are stale).
 struct TablePass
 {
     // the facets summed over, heaviest first, and the other shape's values
@@ -657,7 +701,7 @@ struct TablePass
     const std::uint16_t* facets = nullptr;
     const float* src = nullptr;
     std::vector<std::uint32_t> rotations;
-    std::vector<double> partial;
+    std::vector<float> partial;
 };
 
 // Per-thread scratch of table_similarity(), grown to the largest size seen.
@@ -806,7 +850,7 @@ SimilarityResult table_similarity(const CorrespondenceTables& tables,
         }
         p.rotations.resize(rotation_count);
         std::iota(p.rotations.begin(), p.rotations.end(), std::uint32_t{0});
-        p.partial.assign(rotation_count, 0.0);
+        p.partial.assign(rotation_count, 0.0F);
     }
     result.evaluations = rotation_count * static_cast<std::size_t>(pass_count);
 
@@ -827,29 +871,19 @@ SimilarityResult table_similarity(const CorrespondenceTables& tables,
             const std::size_t alive = p.rotations.size();
 
             const float* src = p.src;
-            double* partial = p.partial.data();
+            float* partial = p.partial.data();
             for (std::size_t k = done; k < stage_end; ++k)
             {
                 const std::uint16_t* col =
                     is_b_side ? tables.inverse_column(p.facets[k]).data()
                               : tables.column(p.facets[k]).data();
                 const float av = s.heavy_values[k];
-                if (alive == rotation_count)
+                if (alive * kDenseShare >= rotation_count)
                 {
-                    // nothing dropped yet: the column in order
-                    for (std::size_t i = 0; i < alive; ++i)
-                    {
-                        partial[i] +=
-                            static_cast<double>(std::min(av, src[col[i]]));
-                    }
+                    add_column(col, src, av, partial, rotation_count);
                     continue;
                 }
-                const std::uint32_t* rot = p.rotations.data();
-                for (std::size_t i = 0; i < alive; ++i)
-                {
-                    partial[i] +=
-                        static_cast<double>(std::min(av, src[col[rot[i]]]));
-                }
+                add_column(col, p.rotations.data(), src, av, partial, alive);
             }
         }
         done = stage_end;
@@ -862,12 +896,11 @@ SimilarityResult table_similarity(const CorrespondenceTables& tables,
         for (int pass = 0; pass < pass_count; ++pass)
         {
             const TablePass& p = s.passes[static_cast<std::size_t>(pass)];
-            for (std::size_t i = 0; i < p.rotations.size(); ++i)
+            for (const std::uint32_t r : p.rotations)
             {
                 const std::pair<double, std::size_t> c{
-                    p.partial[i],
-                    static_cast<std::size_t>(pass) * rotation_count +
-                        p.rotations[i]};
+                    p.partial[r],
+                    static_cast<std::size_t>(pass) * rotation_count + r};
                 if (probe_count < kProbesPerStage)
                 {
                     probes[probe_count++] = c;
@@ -900,18 +933,17 @@ SimilarityResult table_similarity(const CorrespondenceTables& tables,
         {
             TablePass& p = s.passes[static_cast<std::size_t>(pass)];
             std::size_t kept = 0;
-            for (std::size_t i = 0; i < p.rotations.size(); ++i)
+            for (const std::uint32_t r : p.rotations)
             {
-                if ((p.partial[i] + rest) * (1.0 + kPruneSlack) >= best)
+                if ((float_sum_bound(p.partial[r], done) + rest) *
+                        (1.0 + kPruneSlack) >=
+                    best)
                 {
-                    p.rotations[kept] = p.rotations[i];
-                    p.partial[kept] = p.partial[i];
-                    ++kept;
+                    p.rotations[kept++] = r;
                 }
             }
             result.pruned_evaluations += p.rotations.size() - kept;
             p.rotations.resize(kept);
-            p.partial.resize(kept);
         }
         if (s.passes[0].rotations.empty() &&
             (pass_count == 1 || s.passes[1].rotations.empty()))
@@ -926,11 +958,12 @@ SimilarityResult table_similarity(const CorrespondenceTables& tables,
     for (int pass = 0; pass < pass_count; ++pass)
     {
         const TablePass& p = s.passes[static_cast<std::size_t>(pass)];
-        for (std::size_t i = 0; i < p.rotations.size(); ++i)
+        for (const std::uint32_t r : p.rotations)
         {
-            if (p.partial[i] * (1.0 + kPruneSlack) >= best)
+            if (float_sum_bound(p.partial[r], done) * (1.0 + kPruneSlack) >=
+                best)
             {
-                consider(pass, p.rotations[i], full_dist(pass, p.rotations[i]));
+                consider(pass, r, full_dist(pass, r));
             }
         }
     }

@@ -241,9 +241,11 @@ struct TableSearchOptions
 /// tables); every rotation still in the running adds the next of them to
 /// its partial sum, up to 8, 16, 24, 36, ... facets; after each stage the
 /// four best partial sums are evaluated in full (raising the threshold
-/// early), and a rotation is dropped once its partial sum plus the mass it
-/// has not yet seen (min(a, b) <= a), times 1 + 1e-9 against rounding, is
-/// below the best score found or options.score_floor. The survivors that
+/// early), and a rotation is dropped once its partial sum (kept in single
+/// precision, so the loop over the rotations vectorises, and enlarged by
+/// the float rounding bound of its terms) plus the mass it has not yet
+/// seen (min(a, b) <= a), times 1 + 1e-9 against rounding, is below the
+/// best score found or options.score_floor. The survivors that
 /// may still reach the best are summed again over A's facets in facet
 /// order, so score, rotation and tie rule are those of evaluating every
 /// table in full, bit for bit (tests/retrieval/similarity_test.cpp compares
