@@ -862,7 +862,7 @@ SimilarityResult table_similarity(const CorrespondenceTables& tables,
     // below the best found, and the survivors are evaluated in full.
     std::size_t done = 0;
     std::size_t stage_end = std::min(side_m, kFirstStageFacets);
-    std::array<std::pair<double, std::size_t>, kProbesPerStage> probes{};
+    std::array<std::pair<float, std::size_t>, kProbesPerStage> probes{};
     while (true)
     {
         for (int pass = 0; pass < pass_count; ++pass)
@@ -892,30 +892,42 @@ SimilarityResult table_similarity(const CorrespondenceTables& tables,
             break;
         }
         // probe the best partial sums
+        // (the k best by one scan: the lowest of the probes kept, and a
+        // candidate only looked at when it beats it)
         std::size_t probe_count = 0;
+        std::size_t low = 0;
+        float low_value = -1.0F;
         for (int pass = 0; pass < pass_count; ++pass)
         {
             const TablePass& p = s.passes[static_cast<std::size_t>(pass)];
             for (const std::uint32_t r : p.rotations)
             {
-                const std::pair<double, std::size_t> c{
-                    p.partial[r],
-                    static_cast<std::size_t>(pass) * rotation_count + r};
+                const float v = p.partial[r];
+                if (probe_count == kProbesPerStage && v <= low_value)
+                {
+                    continue;
+                }
+                const std::pair<float, std::size_t> c{
+                    v, static_cast<std::size_t>(pass) * rotation_count + r};
                 if (probe_count < kProbesPerStage)
                 {
                     probes[probe_count++] = c;
                 }
                 else
                 {
-                    auto low =
-                        std::min_element(probes.begin(), probes.end(),
-                                         [](const auto& x, const auto& y) {
-                                             return x.first < y.first;
-                                         });
-                    if (c.first > low->first)
+                    probes[low] = c;
+                }
+                if (probe_count == kProbesPerStage)
+                {
+                    low = 0;
+                    for (std::size_t i = 1; i < kProbesPerStage; ++i)
                     {
-                        *low = c;
+                        if (probes[i].first < probes[low].first)
+                        {
+                            low = i;
+                        }
                     }
+                    low_value = probes[low].first;
                 }
             }
         }
@@ -932,15 +944,15 @@ SimilarityResult table_similarity(const CorrespondenceTables& tables,
         for (int pass = 0; pass < pass_count; ++pass)
         {
             TablePass& p = s.passes[static_cast<std::size_t>(pass)];
+            // compacted without branches (the outcome is hard to predict)
             std::size_t kept = 0;
             for (const std::uint32_t r : p.rotations)
             {
-                if ((float_sum_bound(p.partial[r], done) + rest) *
+                p.rotations[kept] = r;
+                kept += static_cast<std::size_t>(
+                    (float_sum_bound(p.partial[r], done) + rest) *
                         (1.0 + kPruneSlack) >=
-                    best)
-                {
-                    p.rotations[kept++] = r;
-                }
+                    best);
             }
             result.pruned_evaluations += p.rotations.size() - kept;
             p.rotations.resize(kept);
