@@ -354,7 +354,12 @@ std::vector<SearchMatch> best_k(std::span<const std::size_t> candidates,
         // stop when no remaining bound can reach the k-th score
         if (best.size() == k && bounds[order[at]] < best.back().score)
             break;
-        const std::size_t end = std::min(n, at + kBatch);
+        // until k are scored there is no floor: a first batch of just
+        // those k (at least two, for both cores), then full batches
+        const std::size_t size = best.size() < k
+                                     ? std::max<std::size_t>(2, k - best.size())
+                                     : kBatch;
+        const std::size_t end = std::min(n, at + size);
         batch.assign(end - at, SearchMatch{});
         const double floor = use_bounds && best.size() == k
                                  ? best.back().score
