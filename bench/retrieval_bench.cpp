@@ -7,6 +7,9 @@
 //
 //   retrieval_bench --data DIR/off --labels DIR/classes.csv --db psb.db
 //                   [--rotation table|accurate] [--strategies LIST]
+//                   [--timed-queries Q] [--latency-only]
+//                   [--accurate-hypotheses H] [--accurate-refine K]
+//                   [--accurate-evaluations E]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -65,6 +68,7 @@ int main(int argc, char** argv)
         "relation,protrusion,boundary,size,combined,d2,combined-d2";
     std::size_t timed_queries = 20;
     bool latency_only = false;
+    AccurateSearchOptions accurate;
     app.add_option("--data", data, "Folder of meshes")->required();
     app.add_option("--labels", labels_csv, "mesh,class CSV")->required();
     app.add_option("--db", db, "Database (created or reused)");
@@ -72,6 +76,12 @@ int main(int argc, char** argv)
     app.add_option("--strategies", strategies, "Comma-separated strategies");
     app.add_option("--timed-queries", timed_queries,
                    "Queries timed one at a time per strategy");
+    app.add_option("--accurate-hypotheses", accurate.exact_hypotheses,
+                   "Accurate search: hypotheses scored exactly");
+    app.add_option("--accurate-refine", accurate.refine_count,
+                   "Accurate search: hypotheses refined");
+    app.add_option("--accurate-evaluations", accurate.refine_evaluations,
+                   "Accurate search: evaluations per refinement");
     app.add_flag("--latency-only", latency_only,
                  "Time the queries, skip the leave-one-out scores");
     CLI11_PARSE(app, argc, argv);
@@ -139,6 +149,7 @@ int main(int argc, char** argv)
         opt.strategy = strategy_from_string(name).value();
         opt.rotation = rotation == "accurate" ? RotationSearch::Accurate
                                               : RotationSearch::Table;
+        opt.accurate = accurate;
         // latency: top 10, one query at a time (the tables are built by
         // the first Table query, before the timed ones)
         opt.top = kDefaultTopCount;

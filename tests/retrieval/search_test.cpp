@@ -264,6 +264,41 @@ TEST_F(SearchIndexSlow, AQueryFindsItsOwnRotatedCopyWithScoreNearOne)
     }
 }
 
+TEST_F(SearchIndexSlow, TheAccurateBudgetReachesTheSearch)
+{
+    SearchOptions full;
+    full.strategy = Strategy::Relation;
+    full.rotation = RotationSearch::Accurate;
+    full.top = index_.size() - 1;
+    full.use_bounds = false;
+    SearchOptions light = full;
+    // the best hypothesis by the quick score alone, unrefined
+    light.accurate.exact_hypotheses = 1;
+    light.accurate.refine_count = 0;
+    std::size_t differ = 0;
+    for (const std::size_t q : {1U, 9U, 14U})
+    {
+        const SearchResult a = index_.query_entry(q, full);
+        const SearchResult b = index_.query_entry(q, light);
+        ASSERT_EQ(a.matches.size(), b.matches.size());
+        std::vector<double> by_model(index_.size(), -1.0);
+        for (const SearchMatch& m : a.matches)
+            by_model[m.index] = m.score;
+        for (const SearchMatch& m : b.matches)
+        {
+            EXPECT_GE(m.score, 0.0);
+            EXPECT_LE(m.score, 1.0);
+            differ += std::abs(m.score - by_model[m.index]) > 1e-9 ? 1U : 0U;
+        }
+        // a rotated copy's pair hypothesis is exact: even one suffices
+        EXPECT_EQ(index_.entries()[b.matches[0].index].label,
+                  index_.entries()[q].label);
+    }
+    EXPECT_GT(differ, 0U) << "the budget changes some maxima";
+    light.accurate.refine_count = 65;
+    EXPECT_THROW((void)index_.query_entry(0, light), InvalidOptions);
+}
+
 TEST_F(SearchIndexSlow, BoundsNeverChangeTheTopK)
 {
     for (const RotationSearch rot :

@@ -96,6 +96,7 @@ void SearchOptions::validate() const
         throw InvalidOptions(
             "SearchOptions::d2_weight must be in [0, 1], got " +
             std::to_string(d2_weight));
+    accurate.validate();
 }
 
 // Signatures of one entry, both spreads. Choice: the descriptors
@@ -195,7 +196,7 @@ struct SearchIndex::Impl
     // (the table search stops early then).
     [[nodiscard]] double normalized_similarity(
         LazyDescriptors& q, std::size_t i, Channel ch, RotationSearch rotation,
-        Mirroring mirroring,
+        Mirroring mirroring, const AccurateSearchOptions& accurate,
         double floor = -std::numeric_limits<double>::infinity()) const
     {
         LazyDescriptors d = descriptors(entries[i]);
@@ -214,18 +215,17 @@ struct SearchIndex::Impl
             return r.normalized();
         }
         return similarity(q.get(ch, Spread::Exact), d.get(ch, Spread::Exact),
-                          rotation, mirroring)
+                          rotation, mirroring, accurate)
             .normalized();
     }
 
-    [[nodiscard]] SimilarityResult similarity(const Descriptor& a,
-                                              const Descriptor& b,
-                                              RotationSearch rotation,
-                                              Mirroring mirroring) const
+    [[nodiscard]] SimilarityResult similarity(
+        const Descriptor& a, const Descriptor& b, RotationSearch rotation,
+        Mirroring mirroring, const AccurateSearchOptions& accurate = {}) const
     {
         if (rotation == RotationSearch::Table)
             return table_similarity(tables(), a, b, {.mirroring = mirroring});
-        AccurateSearchOptions opt;
+        AccurateSearchOptions opt = accurate;
         opt.mirroring = mirroring;
         return accurate_similarity(builder, a, b, opt, workspaces.local());
     }
@@ -442,7 +442,8 @@ SearchResult SearchIndex::rank(const SearchEntry& query, const Prepared& q,
             c, rot == RotationSearch::Table ? Spread::Graph : Spread::Exact);
     const auto channel_score = [&](Channel ch) {
         return [&, ch](std::size_t i, double floor) {
-            return s.normalized_similarity(qd, i, ch, rot, mir, floor);
+            return s.normalized_similarity(qd, i, ch, rot, mir,
+                                           options.accurate, floor);
         };
     };
     const auto channel_bound = [&](Channel ch) {
@@ -484,8 +485,8 @@ SearchResult SearchIndex::rank(const SearchEntry& query, const Prepared& q,
                 rest -= bounds[c];
                 channel_floor = count * floor - sum - rest - 1e-9;
             }
-            const double v = s.normalized_similarity(qd, i, kChannels[c], rot,
-                                                     mir, channel_floor);
+            const double v = s.normalized_similarity(
+                qd, i, kChannels[c], rot, mir, options.accurate, channel_floor);
             if (v < channel_floor)
                 return -1.0;
             sum += v;

@@ -97,6 +97,11 @@ struct SearchOptions
     /// the exhaustive one (recall measured by bench/retrieval_scale_bench,
     /// docs/retrieval.md). 0, the default, keeps the search exact.
     std::size_t prefilter = 0;
+    /// The accurate rotation search's budget (RotationSearch::Accurate);
+    /// its `mirroring` is ignored for `mirroring` above. The defaults are
+    /// those of accurate_similarity(); docs/retrieval.md measures lighter
+    /// budgets on psb-dev.
+    AccurateSearchOptions accurate{};
 
     /// \throw InvalidOptions naming the field and value out of range
     void validate() const;
