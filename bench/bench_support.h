@@ -45,6 +45,20 @@ inline double maximum(const std::vector<double>& v)
     return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
 }
 
+/// CPU time of the whole process so far (every thread, user and system),
+/// seconds: with other jobs on the machine, a steadier measure of work than
+/// wall time.
+inline double process_cpu_s()
+{
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    const auto seconds = [](const timeval& t) {
+        return static_cast<double>(t.tv_sec) +
+               1e-6 * static_cast<double>(t.tv_usec);
+    };
+    return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
+
 /// Peak resident memory of the process so far, MiB (Linux reports KiB).
 inline double peak_rss_mib()
 {

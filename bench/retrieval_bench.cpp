@@ -21,6 +21,7 @@
 #include <CLI/CLI.hpp>
 #include <tbb/parallel_for.h>
 
+#include "bench/bench_support.h"
 #include "salient/retrieval/evaluation.h"
 #include "salient/retrieval/indexer.h"
 #include "salient/retrieval/search.h"
@@ -30,16 +31,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace salient::retrieval;
-using Clock = std::chrono::steady_clock;
-
-double median(std::vector<double> v)
-{
-    if (v.empty())
-        return 0.0;
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using salient::bench::Clock;
+using salient::bench::median;
 
 std::vector<std::string> split(const std::string& s)
 {
@@ -140,9 +133,9 @@ int main(int argc, char** argv)
     std::printf("\nloaded %zu models in %.3f s; rotation search: %s\n\n",
                 index.size(), load_s, rotation.c_str());
     std::printf(
-        "| strategy | NN | FT | ST | E | DCG | median query ms | "
-        "exact searches per query |\n|---|---:|---:|---:|---:|---:|---:|"
-        "---:|\n");
+        "| strategy | NN | FT | ST | E | DCG | median query ms | median "
+        "query CPU ms | exact searches per query |\n|---|---:|---:|---:|---:|"
+        "---:|---:|---:|---:|\n");
     for (const std::string& name : split(strategies))
     {
         SearchOptions opt;
@@ -155,21 +148,24 @@ int main(int argc, char** argv)
         opt.top = kDefaultTopCount;
         (void)index.query_entry(0, opt);
         std::vector<double> times;
+        std::vector<double> cpu;
         double evaluations = 0.0;
         const std::size_t timed = std::min(timed_queries, index.size());
         for (std::size_t q = 0; q < timed; ++q)
         {
             const std::size_t at = q * index.size() / timed;
             const auto t0 = Clock::now();
+            const double c0 = salient::bench::process_cpu_s();
             const SearchResult r = index.query_entry(at, opt);
             times.push_back(
                 std::chrono::duration<double>(Clock::now() - t0).count());
+            cpu.push_back(salient::bench::process_cpu_s() - c0);
             evaluations += static_cast<double>(r.exact_evaluations);
         }
         if (latency_only)
         {
-            std::printf("| %s | | | | | | %.1f | %.1f |\n", name.c_str(),
-                        1e3 * median(times),
+            std::printf("| %s | | | | | | %.1f | %.1f | %.1f |\n", name.c_str(),
+                        1e3 * median(times), 1e3 * median(cpu),
                         evaluations / static_cast<double>(timed));
             std::fflush(stdout);
             continue;
@@ -183,10 +179,11 @@ int main(int argc, char** argv)
         });
         const RetrievalScores s =
             evaluate_retrieval(rankings, model_labels).overall;
-        std::printf("| %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.1f | %.1f |\n",
-                    name.c_str(), s.nearest_neighbor, s.first_tier,
-                    s.second_tier, s.e_measure, s.dcg, 1e3 * median(times),
-                    evaluations / static_cast<double>(timed));
+        std::printf(
+            "| %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.1f | %.1f | %.1f |\n",
+            name.c_str(), s.nearest_neighbor, s.first_tier, s.second_tier,
+            s.e_measure, s.dcg, 1e3 * median(times), 1e3 * median(cpu),
+            evaluations / static_cast<double>(timed));
         std::fflush(stdout);
     }
     return 0;
