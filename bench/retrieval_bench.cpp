@@ -61,7 +61,7 @@ int main(int argc, char** argv)
         "relation,protrusion,boundary,size,combined,d2,combined-d2";
     std::size_t timed_queries = 20;
     bool latency_only = false;
-    AccurateSearchOptions accurate;
+    AccurateSearchOptions accurate = kSearchAccurateBudget;
     app.add_option("--data", data, "Folder of meshes")->required();
     app.add_option("--labels", labels_csv, "mesh,class CSV")->required();
     app.add_option("--db", db, "Database (created or reused)");

@@ -72,6 +72,15 @@ enum class RotationSearch : std::uint8_t
     Accurate,  ///< unquantised rotations, exact spread (similarity.h)
 };
 
+/// The accurate search's budget in a ranking (SearchOptions::accurate).
+inline constexpr AccurateSearchOptions kSearchAccurateBudget = [] {
+    AccurateSearchOptions o;
+    o.exact_hypotheses = 16;
+    o.refine_count = 1;
+    o.refine_evaluations = 24;
+    return o;
+}();
+
 /// Options of SearchIndex::query().
 struct SearchOptions
 {
@@ -98,10 +107,13 @@ struct SearchOptions
     /// docs/retrieval.md). 0, the default, keeps the search exact.
     std::size_t prefilter = 0;
     /// The accurate rotation search's budget (RotationSearch::Accurate);
-    /// its `mirroring` is ignored for `mirroring` above. The defaults are
-    /// those of accurate_similarity(); docs/retrieval.md measures lighter
-    /// budgets on psb-dev.
-    AccurateSearchOptions accurate{};
+    /// its `mirroring` is ignored for `mirroring` above. Choice: a lighter
+    /// budget than accurate_similarity()'s defaults (kSearchAccurateBudget:
+    /// 16 hypotheses scored exactly and one refined with 24 evaluations, 40
+    /// evaluations of eq. 3.2 instead of 144): on psb-dev it ranks as well
+    /// (NN, FT and DCG of every strategy within 0.01 of the default
+    /// budget's) at about a third of the time (docs/retrieval.md).
+    AccurateSearchOptions accurate = kSearchAccurateBudget;
 
     /// \throw InvalidOptions naming the field and value out of range
     void validate() const;
