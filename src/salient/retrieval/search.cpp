@@ -466,6 +466,8 @@ SearchResult SearchIndex::rank(const SearchEntry& query, const Prepared& q,
         const auto count = static_cast<double>(kChannelCount);
         const bool has_floor = std::isfinite(floor) && floor > 0.0;
         std::array<double, kChannelCount> bounds{};
+        std::array<std::size_t, kChannelCount> order{};
+        std::iota(order.begin(), order.end(), std::size_t{0});
         double rest = 0.0;
         if (has_floor)
         {
@@ -475,9 +477,18 @@ SearchResult SearchIndex::rank(const SearchEntry& query, const Prepared& q,
                     Impl::normalized_bound(q, s.prepared[i], kChannels[c], rot);
                 rest += bounds[c];
             }
+            // Choice: the loosest bound first. Each exact score replaces a
+            // bound, and the largest bounds tend to overstate their score
+            // the most, so the later channels get the highest floors
+            // (measured: docs/retrieval.md, "Speed and scale").
+            std::stable_sort(order.begin(), order.end(),
+                             [&](std::size_t x, std::size_t y) {
+                                 return bounds[x] > bounds[y];
+                             });
         }
+        std::array<double, kChannelCount> values{};
         double sum = 0.0;
-        for (std::size_t c = 0; c < kChannelCount; ++c)
+        for (const std::size_t c : order)
         {
             double channel_floor = -std::numeric_limits<double>::infinity();
             if (has_floor)
@@ -485,13 +496,18 @@ SearchResult SearchIndex::rank(const SearchEntry& query, const Prepared& q,
                 rest -= bounds[c];
                 channel_floor = count * floor - sum - rest - 1e-9;
             }
-            const double v = s.normalized_similarity(
+            values[c] = s.normalized_similarity(
                 qd, i, kChannels[c], rot, mir, options.accurate, channel_floor);
-            if (v < channel_floor)
+            if (values[c] < channel_floor)
                 return -1.0;
-            sum += v;
+            sum += values[c];
         }
-        return sum / count;
+        // summed in channel order, so the mean does not depend on the
+        // order of evaluation (bit for bit the score without bounds)
+        double mean = 0.0;
+        for (const double v : values)
+            mean += v;
+        return mean / count;
     };
     const auto combined_bound = [&](std::size_t i) {
         double sum = 0.0;
