@@ -90,3 +90,9 @@ target_link_libraries(retrieval_scale_bench PRIVATE salient::retrieval
   CLI11::CLI11)
 target_include_directories(retrieval_scale_bench PRIVATE ${PROJECT_SOURCE_DIR})
 salient_set_warnings(retrieval_scale_bench)
+
+add_executable(web_bench web_bench.cpp)
+target_link_libraries(web_bench PRIVATE salient::web salient::shapes
+  salient::mesh PkgConfig::HTTPLIB nlohmann_json::nlohmann_json CLI11::CLI11)
+target_include_directories(web_bench PRIVATE ${PROJECT_SOURCE_DIR})
+salient_set_warnings(web_bench)

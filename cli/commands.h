@@ -22,6 +22,8 @@ Runner add_watermark_command(CLI::App& root);
 Runner add_attack_command(CLI::App& root);
 Runner add_index_command(CLI::App& root);
 Runner add_query_command(CLI::App& root);
+/// `serve`: the retrieval web interface (salient/web/server.h).
+Runner add_serve_command(CLI::App& root);
 /// `eval retrieval`, registered on the `eval` subcommand.
 Runner add_eval_retrieval_command(CLI::App& eval);
 

@@ -43,6 +43,7 @@ int run(int argc, char** argv)
     add(&add_attack_command);
     add(&add_index_command);
     add(&add_query_command);
+    add(&add_serve_command);
     add(&add_demo_command);
 
     try

@@ -30,6 +30,7 @@
 #include "salient/retrieval/indexer.h"
 #include "salient/retrieval/search.h"
 #include "salient/retrieval/store.h"
+#include "salient/web/query_json.h"
 
 namespace salient::cli {
 namespace {
@@ -127,46 +128,21 @@ struct QueryArgs
 SearchOptions search_options(const std::string& strategy,
                              const std::string& rotation, bool no_mirror)
 {
-    SearchOptions o;
-    const std::optional<Strategy> s = strategy_from_string(strategy);
-    if (!s)
-        throw InvalidOptions("unknown strategy '" + strategy +
-                             "' (relation, protrusion, boundary, size, "
-                             "combined, d2, combined-d2)");
-    o.strategy = *s;
-    if (rotation == "table")
-        o.rotation = RotationSearch::Table;
-    else if (rotation == "accurate")
-        o.rotation = RotationSearch::Accurate;
-    else
-        throw InvalidOptions("unknown rotation search '" + rotation +
-                             "' (table, accurate)");
-    o.mirroring = no_mirror ? Mirroring::Exclude : Mirroring::Include;
-    return o;
-}
-
-json match_json(const SearchIndex& index, const SearchMatch& m,
-                std::size_t rank)
-{
-    const SearchEntry& e = index.entries()[m.index];
-    json j = {{"rank", rank},
-              {"id", m.id},
-              {"path", e.path},
-              {"score", m.score},
-              {"coarse_score", m.coarse_score},
-              {"refined", m.is_refined}};
-    j["label"] = e.label ? json(*e.label) : json(nullptr);
-    return j;
+    return web::QueryParameters{
+        .strategy = strategy, .rotation = rotation, .mirroring = !no_mirror}
+        .search_options();
 }
 
 int run_query(const QueryArgs& a, bool by_id)
 {
     const auto t0 = Clock::now();
-    SearchOptions opt = search_options(a.strategy, a.rotation, a.no_mirror);
-    opt.top = a.top;
-    opt.refine = a.refine;
-    opt.d2_weight = a.d2_weight;
-    opt.validate();
+    const web::QueryParameters parameters{.strategy = a.strategy,
+                                          .rotation = a.rotation,
+                                          .mirroring = !a.no_mirror,
+                                          .top = a.top,
+                                          .refine = a.refine,
+                                          .d2_weight = a.d2_weight};
+    const SearchOptions opt = parameters.search_options();
 
     const ShapeStore store(a.db, StoreMode::ReadOnly);
     const DescribeOptions settings = read_settings(store);
@@ -175,62 +151,27 @@ int run_query(const QueryArgs& a, bool by_id)
     const double load_seconds = seconds_since(t0);
 
     const auto t1 = Clock::now();
-    SearchResult result;
-    json query_json;
+    web::QueryOutcome outcome;
     if (by_id)
     {
-        const auto& entries = index.entries();
-        const auto it =
-            std::find_if(entries.begin(), entries.end(),
-                         [&](const SearchEntry& e) { return e.id == a.id; });
-        if (it == entries.end())
+        const std::optional<std::size_t> entry = web::find_entry(index, a.id);
+        if (!entry)
             throw InputError(a.db + ": no indexed model with id " +
                              std::to_string(a.id));
-        result = index.query_entry(
-            static_cast<std::size_t>(it - entries.begin()), opt);
-        query_json = {{"id", a.id}, {"path", it->path}};
+        outcome = web::query_by_entry(index, *entry, opt);
     }
     else
     {
         const mesh::MeshFile file = mesh::read_mesh(a.mesh);
-        ShapeDescription d;
-        try
-        {
-            d = describe_mesh(file.mesh, settings);
-        }
-        catch (const InputError& e)
-        {
-            throw InputError(
-                fs::path(a.mesh), {},
-                std::string("cannot be described: ") + e.problem());
-        }
-        SearchEntry q;
-        q.path = a.mesh;
-        q.parts = d.parts;
-        q.d2 = d.d2.pdf;
-        result = index.query(q, opt);
-        query_json = {{"path", a.mesh}, {"parts", d.parts.size()}};
+        outcome = web::query_by_mesh(index, file.mesh, a.mesh, settings, opt);
     }
     const double query_seconds = seconds_since(t1);
+    const SearchResult& result = outcome.result;
 
     if (a.json)
     {
-        json out = {{"schema", "salient.query/1"},
-                    {"database", a.db},
-                    {"strategy", a.strategy},
-                    {"rotation", a.rotation},
-                    {"mirroring", !a.no_mirror},
-                    {"top", a.top},
-                    {"refine", a.refine},
-                    {"query", query_json},
-                    {"candidates", result.candidates},
-                    {"exact_evaluations", result.exact_evaluations},
-                    {"load_seconds", load_seconds},
-                    {"query_seconds", query_seconds}};
-        json results = json::array();
-        for (std::size_t i = 0; i < result.matches.size(); ++i)
-            results.push_back(match_json(index, result.matches[i], i + 1));
-        out["results"] = results;
+        const nlohmann::json out = web::query_json(
+            parameters, a.db, index, outcome, load_seconds, query_seconds);
         std::printf("%s\n", out.dump(2).c_str());
         return kExitOk;
     }

@@ -11,9 +11,11 @@ packages=(
   # libraries
   libcgal-dev libgmp-dev libmpfr-dev libeigen3-dev libtbb-dev
   libboost-graph-dev libsqlite3-dev libsodium-dev nlohmann-json3-dev
-  libcli11-dev libpng-dev
+  libcli11-dev libpng-dev libcpp-httplib-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3
+  # browser test of the web interface (tests/web/browser_test.py)
+  chromium
   # benchmark cross-check
   python3-numpy python3-scipy
   # fuzzing (clang's libFuzzer runtime) and lint

@@ -94,5 +94,61 @@ salient_add_test(retrieval
     SQLite::SQLite3
 )
 
+# The retrieval web interface over real HTTP (in-process server, httplib
+# client) and the `salient` program it compares against. Not
+# salient_add_test: the cases share one indexed collection, built once by
+# the WebFixture.Setup test (indexing dominates a case's time under the
+# sanitizers), which every case requires.
+add_executable(salient_web_tests
+  web/web_fixture.cpp
+  web/thumbnail_test.cpp
+  web/server_test.cpp
+  web/robustness_test.cpp
+  cli/run_program.cpp
+)
+target_link_libraries(salient_web_tests PRIVATE salient::web
+  salient::retrieval salient::shapes salient::mesh PkgConfig::HTTPLIB PNG::PNG
+  nlohmann_json::nlohmann_json TBB::tbb salient_test_main GTest::gtest)
+target_compile_definitions(salient_web_tests PRIVATE
+  SALIENT_CLI_PATH="$<TARGET_FILE:salient>")
+add_dependencies(salient_web_tests salient)
+salient_set_warnings(salient_web_tests)
+set(salient_web_fixture ${CMAKE_BINARY_DIR}/test-tmp/web-fixture)
+add_test(NAME WebFixture.Setup
+  COMMAND salient_web_tests --gtest_filter=WebFixtureSetup.DISABLED_Build
+    --gtest_also_run_disabled_tests)
+set_tests_properties(WebFixture.Setup PROPERTIES
+  FIXTURES_SETUP salient_web_collection
+  ENVIRONMENT "SALIENT_WEB_FIXTURE=${salient_web_fixture}")
+gtest_discover_tests(salient_web_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "SALIENT_WEB_FIXTURE=${salient_web_fixture}"
+    FIXTURES_REQUIRED salient_web_collection)
+
+# The web interface in headless Chromium (Debian package `chromium`), driven
+# by tests/web/browser_test.py against `salient serve`.
+option(SALIENT_BROWSER_TESTS "Test the web interface in headless Chromium" ON)
+if(SALIENT_BROWSER_TESTS)
+  find_program(SALIENT_CHROMIUM NAMES chromium chromium-browser)
+  if(NOT SALIENT_CHROMIUM)
+    message(FATAL_ERROR
+      "The browser test needs Chromium, which was not found: install it "
+      "(scripts/install-deps.sh, or apt-get install chromium), or configure "
+      "with -DSALIENT_BROWSER_TESTS=OFF to leave the browser test out.")
+  endif()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME WebBrowser.ThumbnailAndModelViews
+    COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/web/browser_test.py
+      --salient $<TARGET_FILE:salient> --chromium ${SALIENT_CHROMIUM})
+  # about 4 s in Release; indexing with the instrumented program takes
+  # half a minute, so the sanitizer pass leaves it out
+  set(salient_browser_labels browser)
+  if(SALIENT_SANITIZE)
+    list(APPEND salient_browser_labels slow)
+  endif()
+  set_tests_properties(WebBrowser.ThumbnailAndModelViews PROPERTIES
+    LABELS "${salient_browser_labels}" TIMEOUT 300
+    ENVIRONMENT "SALIENT_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp")
+endif()
+
 add_subdirectory(fuzz)
 add_subdirectory(cli)

@@ -95,3 +95,34 @@ salient_add_module(NAME retrieval
   DEPS decompose salience mesh
   PRIVATE_DEPS TBB::tbb CGAL::CGAL SQLite::SQLite3 PkgConfig::SODIUM
 )
+
+# The retrieval user interface over HTTP (cpp-httplib, Debian's
+# libcpp-httplib-dev: a compiled library with a pkg-config file). The files
+# under web/ are embedded into the library at build time.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+set(SALIENT_WEB_ASSETS index.html app.js style.css)
+list(TRANSFORM SALIENT_WEB_ASSETS PREPEND ${PROJECT_SOURCE_DIR}/web/
+  OUTPUT_VARIABLE salient_web_asset_files)
+string(REPLACE ";" "," salient_web_asset_list "${SALIENT_WEB_ASSETS}")
+set(salient_web_assets_cpp ${CMAKE_CURRENT_BINARY_DIR}/web/assets_data.cpp)
+add_custom_command(
+  OUTPUT ${salient_web_assets_cpp}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${salient_web_assets_cpp}
+    -DROOT=${PROJECT_SOURCE_DIR}/web -DFILES=${salient_web_asset_list}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/web/embed_assets.cmake
+  DEPENDS ${salient_web_asset_files}
+    ${CMAKE_CURRENT_SOURCE_DIR}/web/embed_assets.cmake
+  COMMENT "Embedding web/ into salient::web"
+  VERBATIM)
+
+salient_add_module(NAME web
+  SOURCES
+    web/query_json.cpp
+    web/thumbnail.cpp
+    web/assets.cpp
+    web/server.cpp
+    ${salient_web_assets_cpp}
+  DEPS retrieval decompose salience mesh
+  PUBLIC_LIBS nlohmann_json::nlohmann_json
+  PRIVATE_DEPS PkgConfig::HTTPLIB PNG::PNG Threads::Threads
+)
