@@ -120,7 +120,10 @@ add_test(NAME WebFixture.Setup
 set_tests_properties(WebFixture.Setup PROPERTIES
   FIXTURES_SETUP salient_web_collection
   ENVIRONMENT "SALIENT_WEB_FIXTURE=${salient_web_fixture}")
+# (the set-up case itself is left out of the discovered list: it runs
+# only as WebFixture.Setup)
 gtest_discover_tests(salient_web_tests DISCOVERY_TIMEOUT 60
+  TEST_FILTER "-WebFixtureSetup.*"
   PROPERTIES ENVIRONMENT "SALIENT_WEB_FIXTURE=${salient_web_fixture}"
     FIXTURES_REQUIRED salient_web_collection)
 
