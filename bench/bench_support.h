@@ -10,15 +10,12 @@
 #include <cstddef>
 #include <vector>
 
+#include "salient/core/clock.h"
+
 namespace salient::bench {
 
-using Clock = std::chrono::steady_clock;
-
-/// Seconds of wall time since `t0`.
-inline double seconds_since(Clock::time_point t0)
-{
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using salient::Clock;
+using salient::seconds_since;
 
 /// The median of `v` (the mean of the two middle values for an even count);
 /// 0 for an empty sample.

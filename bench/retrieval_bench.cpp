@@ -124,8 +124,7 @@ int main(int argc, char** argv)
     const auto t_load = Clock::now();
     const SearchIndex index = SearchIndex::from_store(
         store, settings.spread, settings.anchor, settings.include_body);
-    const double load_s =
-        std::chrono::duration<double>(Clock::now() - t_load).count();
+    const double load_s = salient::bench::seconds_since(t_load);
     std::vector<std::string> model_labels;
     for (const SearchEntry& e : index.entries())
         model_labels.push_back(e.label.value_or(""));
@@ -157,8 +156,7 @@ int main(int argc, char** argv)
             const auto t0 = Clock::now();
             const double c0 = salient::bench::process_cpu_s();
             const SearchResult r = index.query_entry(at, opt);
-            times.push_back(
-                std::chrono::duration<double>(Clock::now() - t0).count());
+            times.push_back(salient::bench::seconds_since(t0));
             cpu.push_back(salient::bench::process_cpu_s() - c0);
             evaluations += static_cast<double>(r.exact_evaluations);
         }

@@ -3,7 +3,6 @@
 // analysis that exists on them, writes the results into DIR and prints a
 // summary with the paths.
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -16,6 +15,7 @@
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "salient/core/atomic_file.h"
+#include "salient/core/clock.h"
 #include "salient/core/error.h"
 #include "salient/decompose/decomposition.h"
 #include "salient/decompose/segmentation_metrics.h"
@@ -76,7 +76,7 @@ int run_demo(const DemoArgs& a)
     nlohmann::json summary = nlohmann::json::array();
     for (DemoShape& d : demo_shapes(a.faces))
     {
-        const auto t0 = std::chrono::steady_clock::now();
+        const auto t0 = Clock::now();
         const shapes::Shape& s = d.shape;
         mesh::MeshAttributes attributes;
         if (s.label_names.size() > 1)
@@ -157,9 +157,7 @@ int run_demo(const DemoArgs& a)
                                  {"boundary_strength", p.boundary_strength},
                                  {"relative_size", p.relative_size}});
         }
-        const double seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-                .count();
+        const double seconds = seconds_since(t0);
 
         const auto& c = stats.components.front();
         const long long genus = c.genus ? *c.genus : -1;

@@ -8,7 +8,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -24,6 +23,7 @@
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "salient/core/atomic_file.h"
+#include "salient/core/clock.h"
 #include "salient/core/error.h"
 #include "salient/mesh/io.h"
 #include "salient/retrieval/evaluation.h"
@@ -38,12 +38,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace salient::retrieval;
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0)
-{
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 // Class labels by file name from a CSV file (evaluation.h format).
 std::unordered_map<std::string, std::string> labels_by_name(

@@ -2,7 +2,6 @@
 #include "salient/decompose/decomposition.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -14,19 +13,13 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "salient/core/clock.h"
 #include "salient/core/error.h"
 #include "salient/salience/boundary_strength.h"
 
 namespace salient::decompose {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start)
-{
-    return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 void check_fraction(const char* field, double value, bool open_low,
                     bool open_high)

@@ -8,7 +8,6 @@
 #include "salient/decompose/katz_tal.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -25,14 +24,13 @@
 #include <tbb/task_arena.h>
 
 #include "salient/core/assert.h"
+#include "salient/core/clock.h"
 #include "salient/core/error.h"
 #include "salient/mesh/geodesics.h"
 #include "salient/salience/protrusion.h"
 
 namespace salient::decompose {
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 constexpr std::uint32_t kNone = mesh::kNoNode;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
@@ -43,11 +41,6 @@ constexpr std::size_t kMaxSamples = 4096;
 constexpr std::size_t kMaxLevels = 16;
 constexpr std::size_t kMaxThreads = 4096;
 constexpr std::size_t kFaceGrain = 2048;
-
-double seconds_since(Clock::time_point t0)
-{
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 void check_range(const char* field, double value, double lo, double hi,
                  const char* what)

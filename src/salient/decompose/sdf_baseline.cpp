@@ -5,7 +5,6 @@
 // property maps, and copy the labels back in our face order.
 #include "salient/decompose/sdf_baseline.h"
 
-#include <chrono>
 #include <numbers>
 #include <string>
 
@@ -14,6 +13,7 @@
 #include <CGAL/mesh_segmentation.h>
 
 #include "salient/core/assert.h"
+#include "salient/core/clock.h"
 #include "salient/core/error.h"
 
 namespace salient::decompose {
@@ -22,16 +22,10 @@ namespace {
 // The kernel of CGAL's own segmentation examples.
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using CgalMesh = CGAL::Surface_mesh<Kernel::Point_3>;
-using Clock = std::chrono::steady_clock;
 
 constexpr std::size_t kMaxRays = 1000;
 constexpr std::size_t kMaxClusters = 64;
 constexpr double kMaxSmoothingLambda = 10.0;
-
-double seconds_since(Clock::time_point start)
-{
-    return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // Our mesh as a Surface_mesh with the same vertex and face indices: vertex
 // i is vertex_index(i), face f is face_index(f).

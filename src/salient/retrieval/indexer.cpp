@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <charconv>
-#include <chrono>
 #include <exception>
 #include <memory>
 #include <mutex>
@@ -18,6 +17,7 @@
 #include <system_error>
 #include <utility>
 
+#include "salient/core/clock.h"
 #include "salient/core/error.h"
 #include "salient/decompose/part_salience.h"
 #include "salient/mesh/dual_graph.h"
@@ -27,13 +27,6 @@
 
 namespace salient::retrieval {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0)
-{
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 std::string number(double v)
 {

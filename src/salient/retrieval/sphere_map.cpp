@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -18,6 +17,7 @@
 
 #include <Eigen/Geometry>
 
+#include "salient/core/clock.h"
 #include "salient/core/error.h"
 #include "salient/retrieval/detail/sphere_internal.h"
 
@@ -346,7 +346,7 @@ SphereMap map_to_sphere(const mesh::TriangleMesh& mesh,
                         const mesh::Topology& topology,
                         const SphereMapOptions& options)
 {
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = Clock::now();
     options.validate();
     check_input(mesh, topology);
     SphereMap map;
@@ -378,9 +378,7 @@ SphereMap map_to_sphere(const mesh::TriangleMesh& mesh,
     }
     // 3. its quality
     measure(mesh, map);
-    map.stats.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-            .count();
+    map.stats.seconds = seconds_since(t0);
     return map;
 }
 

@@ -32,6 +32,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "salient/core/clock.h"
 #include "salient/core/error.h"
 #include "salient/decompose/decomposition.h"
 #include "salient/mesh/io.h"
@@ -48,7 +49,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace salient::retrieval;
-using Clock = std::chrono::steady_clock;
 
 constexpr int kBadRequest = 400;
 constexpr int kNotFound = 404;
@@ -74,11 +74,6 @@ public:
 private:
     int status_;
 };
-
-double seconds_since(Clock::time_point t0)
-{
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 void send_json(httplib::Response& res, int status, const json& body)
 {
