@@ -62,6 +62,7 @@ int main(int argc, char** argv)
     std::size_t timed_queries = 20;
     bool latency_only = false;
     AccurateSearchOptions accurate = kSearchAccurateBudget;
+    std::size_t overlap_candidates = kOverlapBoundCandidates;
     app.add_option("--data", data, "Folder of meshes")->required();
     app.add_option("--labels", labels_csv, "mesh,class CSV")->required();
     app.add_option("--db", db, "Database (created or reused)");
@@ -75,6 +76,9 @@ int main(int argc, char** argv)
                    "Accurate search: hypotheses refined");
     app.add_option("--accurate-evaluations", accurate.refine_evaluations,
                    "Accurate search: evaluations per refinement");
+    app.add_option("--overlap-candidates", overlap_candidates,
+                   "SearchOptions::overlap_bound_candidates (0: always build "
+                   "the overlap bounds)");
     app.add_flag("--latency-only", latency_only,
                  "Time the queries, skip the leave-one-out scores");
     CLI11_PARSE(app, argc, argv);
@@ -142,6 +146,7 @@ int main(int argc, char** argv)
         opt.rotation = rotation == "accurate" ? RotationSearch::Accurate
                                               : RotationSearch::Table;
         opt.accurate = accurate;
+        opt.overlap_bound_candidates = overlap_candidates;
         // latency: top 10, one query at a time (the tables are built by
         // the first Table query, before the timed ones)
         opt.top = kDefaultTopCount;

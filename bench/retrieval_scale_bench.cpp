@@ -46,6 +46,7 @@ struct Timing
 {
     std::vector<double> ms;
     double evaluations = 0.0;
+    double rejections = 0.0;
     std::vector<SearchResult> results;
 };
 
@@ -60,6 +61,7 @@ Timing run_queries(const SearchIndex& index,
         SearchResult r = index.query(q, options);
         t.ms.push_back(1e3 * bench::seconds_since(t0));
         t.evaluations += static_cast<double>(r.exact_evaluations);
+        t.rejections += static_cast<double>(r.overlap_rejections);
         t.results.push_back(std::move(r));
     }
     return t;
@@ -104,6 +106,7 @@ int main(int argc, char** argv)
     std::uint64_t seed = 2026;
     std::string salience = "protrusion";
     std::vector<std::size_t> prefilters = {1000, 3000};
+    std::size_t overlap_candidates = kOverlapBoundCandidates;
     app.add_option("--entries", entries, "Database size N");
     app.add_option("--prefilter", prefilters,
                    "Approximate pre-filter sizes to measure against the exact "
@@ -115,6 +118,9 @@ int main(int argc, char** argv)
     app.add_option("--seed", seed, "Generator seed");
     app.add_option("--strategy", salience,
                    "Salience strategy besides relation");
+    app.add_option("--overlap-candidates", overlap_candidates,
+                   "SearchOptions::overlap_bound_candidates (0: always use "
+                   "the overlap bounds; a number above N: never)");
     CLI11_PARSE(app, argc, argv);
     const std::optional<Strategy> fine = strategy_from_string(salience);
     if (!fine)
@@ -147,6 +153,7 @@ int main(int argc, char** argv)
     SearchOptions options;
     options.rotation = RotationSearch::Table;
     options.top = kDefaultTopCount;
+    options.overlap_bound_candidates = overlap_candidates;
     // the tables are built by the first Table-mode query, before the timed
     // ones
     options.strategy = Strategy::Relation;
@@ -159,9 +166,10 @@ int main(int argc, char** argv)
         index.size(), static_cast<unsigned long long>(seed), build_s,
         queries.size(), options.top, rss_index);
     std::printf(
-        "| strategy | N | median query ms | max query ms | exact "
-        "searches per query | median 10th score |\n"
-        "|---|---:|---:|---:|---:|---:|\n");
+        "| strategy | N | median query ms | max query ms | candidates "
+        "scored per query | of which ruled out by the overlap bound | "
+        "median 10th score |\n"
+        "|---|---:|---:|---:|---:|---:|---:|\n");
     std::vector<Timing> timings;
     for (const Strategy s : strategies)
     {
@@ -171,11 +179,12 @@ int main(int argc, char** argv)
         for (const SearchResult& r : t.results)
             if (!r.matches.empty())
                 last.push_back(r.matches.back().score);
-        std::printf("| %s | %zu | %.1f | %.1f | %.1f | %.3f |\n",
+        std::printf("| %s | %zu | %.1f | %.1f | %.1f | %.1f | %.3f |\n",
                     std::string(to_string(s)).c_str(), index.size(),
                     bench::median(t.ms),
                     *std::max_element(t.ms.begin(), t.ms.end()),
                     t.evaluations / static_cast<double>(queries.size()),
+                    t.rejections / static_cast<double>(queries.size()),
                     bench::median(last));
         std::fflush(stdout);
         timings.push_back(std::move(t));
@@ -221,8 +230,11 @@ int main(int argc, char** argv)
     if (check_set.empty())
         return 0;
     // exactness: bound-ordered against exhaustive, on the first M entries
-    SearchIndex small;
-    small.add(check_set);
+    // (the whole index when M >= N)
+    SearchIndex subset;
+    if (check_set.size() < index.size())
+        subset.add(check_set);
+    const SearchIndex& small = check_set.size() < index.size() ? subset : index;
     std::printf(
         "\nexhaustive check on the first %zu entries:\n\n"
         "| strategy | N | bounded median ms | exhaustive median ms | "

@@ -85,6 +85,7 @@ salient_add_test(retrieval
     retrieval/icosphere_test.cpp
     retrieval/descriptors_test.cpp
     retrieval/similarity_test.cpp
+    retrieval/overlap_bound_test.cpp
     retrieval/d2_test.cpp
     retrieval/store_test.cpp
     retrieval/evaluation_test.cpp

@@ -86,6 +86,7 @@ salient_add_module(NAME retrieval
     retrieval/icosphere.cpp
     retrieval/descriptors.cpp
     retrieval/similarity.cpp
+    retrieval/overlap_bound.cpp
     retrieval/d2.cpp
     retrieval/store.cpp
     retrieval/evaluation.cpp

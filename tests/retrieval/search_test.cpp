@@ -148,40 +148,45 @@ TEST(SearchIndex, FloorsAndBoundsKeepTheExactTopKOfTableSearches)
         entries.push_back(random_entry(rng, id));
     index.add(std::move(entries));
     std::size_t saved = 0;
-    for (const Strategy s : {Strategy::Relation, Strategy::Protrusion,
-                             Strategy::Combined, Strategy::CombinedD2})
-    {
-        SearchOptions with;
-        with.strategy = s;
-        with.rotation = RotationSearch::Table;
-        with.top = 3;
-        with.refine = 3;
-        SearchOptions without = with;
-        without.use_bounds = false;
-        for (std::size_t q = 0; q < index.size(); q += 8)
+    // with the overlap bounds of overlap_bound.h (0: always) and without
+    for (const std::size_t overlap : {std::size_t{0}, SIZE_MAX})
+        for (const Strategy s : {Strategy::Relation, Strategy::Protrusion,
+                                 Strategy::Combined, Strategy::CombinedD2})
         {
-            const SearchResult a = index.query_entry(q, with);
-            const SearchResult b = index.query_entry(q, without);
-            ASSERT_EQ(a.matches.size(), 3U);
-            ASSERT_EQ(a.matches.size(), b.matches.size());
-            for (std::size_t i = 0; i < a.matches.size(); ++i)
+            SearchOptions with;
+            with.strategy = s;
+            with.rotation = RotationSearch::Table;
+            with.top = 3;
+            with.refine = 3;
+            with.overlap_bound_candidates = overlap;
+            SearchOptions without = with;
+            without.use_bounds = false;
+            for (std::size_t q = 0; q < index.size(); q += 8)
             {
-                EXPECT_EQ(a.matches[i].index, b.matches[i].index)
-                    << to_string(s) << " q " << q << " rank " << i;
-                EXPECT_EQ(a.matches[i].score, b.matches[i].score)
-                    << to_string(s) << " q " << q << " rank " << i;
-            }
-            saved += b.exact_evaluations - a.exact_evaluations;
-            if (s == Strategy::Relation)
-            {
-                // the descriptors rebuilt on demand score as the query did
-                const SimilarityResult r =
-                    index.similarity(q, a.matches[0].index, Channel::Relation,
-                                     RotationSearch::Table, Mirroring::Include);
-                EXPECT_EQ(r.normalized(), a.matches[0].score) << "q " << q;
+                const SearchResult a = index.query_entry(q, with);
+                const SearchResult b = index.query_entry(q, without);
+                ASSERT_EQ(a.matches.size(), 3U);
+                ASSERT_EQ(a.matches.size(), b.matches.size());
+                for (std::size_t i = 0; i < a.matches.size(); ++i)
+                {
+                    EXPECT_EQ(a.matches[i].index, b.matches[i].index)
+                        << to_string(s) << " q " << q << " rank " << i
+                        << " overlap " << overlap;
+                    EXPECT_EQ(a.matches[i].score, b.matches[i].score)
+                        << to_string(s) << " q " << q << " rank " << i
+                        << " overlap " << overlap;
+                }
+                saved += b.exact_evaluations - a.exact_evaluations;
+                if (s == Strategy::Relation)
+                {
+                    // the descriptors rebuilt on demand score as the query did
+                    const SimilarityResult r = index.similarity(
+                        q, a.matches[0].index, Channel::Relation,
+                        RotationSearch::Table, Mirroring::Include);
+                    EXPECT_EQ(r.normalized(), a.matches[0].score) << "q " << q;
+                }
             }
         }
-    }
     EXPECT_GT(saved, 0U) << "the bounds rule out some models";
     // a query from outside the index, by the public entry point
     const SearchEntry outside = random_entry(rng, 99);

@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -16,6 +17,7 @@
 
 #include "salient/core/error.h"
 #include "salient/retrieval/indexer.h"
+#include "salient/retrieval/overlap_bound.h"
 
 namespace salient::retrieval {
 namespace {
@@ -109,6 +111,10 @@ struct SearchIndex::Prepared
 {
     std::array<Signature, kChannelCount> graph_signature{};
     std::array<Signature, kChannelCount> exact_signature{};
+    // the graph descriptors' part facets and per-channel values, for the
+    // overlap bounds (a candidate they rule out is never described)
+    std::vector<std::uint32_t> part_facets{};
+    std::array<std::vector<double>, kChannelCount> part_values{};
 };
 
 namespace {
@@ -142,6 +148,12 @@ private:
 // Relative margin taken off a normalised floor before it is passed to the
 // table search as a raw one, against the rounding of the normalisation.
 constexpr double kFloorMargin = 1e-9;
+// Overlap bounds an index keeps for its next queries (a combined query
+// uses four).
+constexpr std::size_t kPooledOverlapBounds = 4;
+// What normalized_similarity() returns for a candidate its overlap bound
+// rules out (below any floor, like -1 for one a search found below it).
+constexpr double kRuledOut = -2.0;
 
 }  // namespace
 
@@ -159,6 +171,10 @@ struct SearchIndex::Impl
     std::vector<SearchEntry> entries;
     std::vector<Prepared> prepared;
     mutable tbb::enumerable_thread_specific<SimilarityWorkspace> workspaces;
+    // Overlap bounds kept from one query to the next: filling 50 MB of
+    // fresh pages per query costs more than computing the bound.
+    mutable std::mutex overlap_mutex;
+    mutable std::vector<std::unique_ptr<TableOverlapBound>> overlap_pool;
 
     Impl(const SpreadOptions& s, PartAnchor a)
         : spread(s), anchor(a), builder(s), signatures(builder)
@@ -173,6 +189,43 @@ struct SearchIndex::Impl
         return *tables_storage;
     }
 
+    // The query's overlap bound of channel `c`, from the pool if it has
+    // one of that kind.
+    [[nodiscard]] std::unique_ptr<TableOverlapBound> take_overlap(
+        const Descriptor& a, Mirroring mirroring, int levels) const
+    {
+        std::unique_ptr<TableOverlapBound> bound;
+        {
+            const std::lock_guard lock(overlap_mutex);
+            const auto it = std::find_if(
+                overlap_pool.begin(), overlap_pool.end(), [&](const auto& b) {
+                    return b->mirroring() == mirroring &&
+                           b->value_levels() == levels;
+                });
+            if (it != overlap_pool.end())
+            {
+                bound = std::move(*it);
+                overlap_pool.erase(it);
+            }
+        }
+        if (!bound)
+            bound = std::make_unique<TableOverlapBound>(tables(), builder,
+                                                        mirroring, levels);
+        bound->assign(a);
+        return bound;
+    }
+
+    // Back to the pool, which keeps the last few.
+    void give_back(std::unique_ptr<TableOverlapBound> bound) const
+    {
+        if (!bound)
+            return;
+        const std::lock_guard lock(overlap_mutex);
+        overlap_pool.push_back(std::move(bound));
+        if (overlap_pool.size() > kPooledOverlapBounds)
+            overlap_pool.erase(overlap_pool.begin());
+    }
+
     [[nodiscard]] LazyDescriptors descriptors(const SearchEntry& e) const
     {
         return {builder, e.parts, anchor};
@@ -183,8 +236,12 @@ struct SearchIndex::Impl
         Prepared p;
         for (std::size_t c = 0; c < kChannelCount; ++c)
         {
-            p.graph_signature[c] = signatures.compute(
-                builder.build(e.parts, kChannels[c], Spread::Graph, anchor));
+            Descriptor graph =
+                builder.build(e.parts, kChannels[c], Spread::Graph, anchor);
+            p.graph_signature[c] = signatures.compute(graph);
+            if (c == 0)
+                p.part_facets = std::move(graph.facets);
+            p.part_values[c] = std::move(graph.weights);
             p.exact_signature[c] = signatures.compute(
                 builder.build(e.parts, kChannels[c], Spread::Exact, anchor));
         }
@@ -193,27 +250,43 @@ struct SearchIndex::Impl
 
     // normalized() Similarity of the query (descriptors `q`) and entry `i`;
     // with a floor, any value below `floor` when the score provably is
-    // (the table search stops early then).
+    // (the table search stops early then, or the query's overlap bound of
+    // the channel, if given, rules the entry out without a search).
     [[nodiscard]] double normalized_similarity(
         LazyDescriptors& q, std::size_t i, Channel ch, RotationSearch rotation,
         Mirroring mirroring, const AccurateSearchOptions& accurate,
-        double floor = -std::numeric_limits<double>::infinity()) const
+        double floor = -std::numeric_limits<double>::infinity(),
+        const TableOverlapBound* overlap = nullptr) const
     {
-        LazyDescriptors d = descriptors(entries[i]);
         if (rotation == RotationSearch::Table)
         {
             const Descriptor& a = q.get(ch, Spread::Graph);
-            const Descriptor& b = d.get(ch, Spread::Graph);
-            TableSearchOptions opt{.mirroring = mirroring};
+            const std::size_t c = channel_index(ch);
             // normalized() = score / max(mass_a, mass_b) for the tables
-            const double m = std::max(a.mass, b.mass);
-            if (std::isfinite(floor) && floor > 0.0 && m > 0.0)
-                opt.score_floor = floor * m * (1.0 - kFloorMargin);
-            const SimilarityResult r = table_similarity(tables(), a, b, opt);
+            // (the signature holds the descriptor's mass)
+            const double m =
+                std::max(a.mass, prepared[i].graph_signature[c].mass);
+            const bool has_floor =
+                std::isfinite(floor) && floor > 0.0 && m > 0.0;
+            const double raw_floor =
+                has_floor ? floor * m * (1.0 - kFloorMargin) : 0.0;
+            if (has_floor && overlap != nullptr &&
+                !overlap->may_reach(prepared[i].part_facets,
+                                    prepared[i].part_values[c], raw_floor))
+                return kRuledOut;
+            LazyDescriptors d = descriptors(entries[i]);
+            const Descriptor& b = d.get(ch, Spread::Graph);
+            const SimilarityResult r =
+                has_floor && overlap != nullptr
+                    ? overlap->search(b, raw_floor)
+                    : table_similarity(
+                          tables(), a, b,
+                          {.mirroring = mirroring, .score_floor = raw_floor});
             if (r.is_below_floor)
                 return -1.0;
             return r.normalized();
         }
+        LazyDescriptors d = descriptors(entries[i]);
         return similarity(q.get(ch, Spread::Exact), d.get(ch, Spread::Exact),
                           rotation, mirroring, accurate)
             .normalized();
@@ -440,10 +513,47 @@ SearchResult SearchIndex::rank(const SearchEntry& query, const Prepared& q,
     for (const Channel c : kChannels)
         (void)qd.get(
             c, rot == RotationSearch::Table ? Spread::Graph : Spread::Exact);
+    // The overlap bounds of the channels searched over every candidate
+    // (relation, or all four for the combined strategies), when there are
+    // enough candidates to repay building them.
+    struct OverlapBounds
+    {
+        const Impl& impl;
+        std::array<std::unique_ptr<TableOverlapBound>, kChannelCount> bounds{};
+        ~OverlapBounds()
+        {
+            for (auto& b : bounds)
+                impl.give_back(std::move(b));
+        }
+        std::unique_ptr<TableOverlapBound>& operator[](std::size_t c)
+        {
+            return bounds[c];
+        }
+    } overlap{s};
+    if (rot == RotationSearch::Table && options.use_bounds &&
+        candidates.size() >= options.overlap_bound_candidates &&
+        options.strategy != Strategy::D2)
+    {
+        const bool all = options.strategy == Strategy::Combined ||
+                         options.strategy == Strategy::CombinedD2;
+        for (const Channel c : kChannels)
+        {
+            if (c != Channel::Relation && !all)
+                continue;
+            overlap[channel_index(c)] = s.take_overlap(
+                qd.get(c, Spread::Graph), mir,
+                c == Channel::Relation ? 1 : kOverlapValueLevels);
+        }
+    }
+    std::atomic<std::size_t> ruled_out{0};
     const auto channel_score = [&](Channel ch) {
         return [&, ch](std::size_t i, double floor) {
-            return s.normalized_similarity(qd, i, ch, rot, mir,
-                                           options.accurate, floor);
+            const double v = s.normalized_similarity(
+                qd, i, ch, rot, mir, options.accurate, floor,
+                overlap[channel_index(ch)].get());
+            if (v == kRuledOut)
+                ruled_out.fetch_add(1, std::memory_order_relaxed);
+            return v;
         };
     };
     const auto channel_bound = [&](Channel ch) {
@@ -496,10 +606,15 @@ SearchResult SearchIndex::rank(const SearchEntry& query, const Prepared& q,
                 rest -= bounds[c];
                 channel_floor = count * floor - sum - rest - 1e-9;
             }
-            values[c] = s.normalized_similarity(
-                qd, i, kChannels[c], rot, mir, options.accurate, channel_floor);
+            values[c] = s.normalized_similarity(qd, i, kChannels[c], rot, mir,
+                                                options.accurate, channel_floor,
+                                                overlap[c].get());
             if (values[c] < channel_floor)
+            {
+                if (values[c] == kRuledOut && c == order.front())
+                    ruled_out.fetch_add(1, std::memory_order_relaxed);
                 return -1.0;
+            }
             sum += values[c];
         }
         // summed in channel order, so the mean does not depend on the
@@ -598,6 +713,7 @@ SearchResult SearchIndex::rank(const SearchEntry& query, const Prepared& q,
     }
     for (SearchMatch& m : out.matches)
         m.id = s.entries[m.index].id;
+    out.overlap_rejections = ruled_out.load();
     return out;
 }
 

@@ -22,6 +22,7 @@
 
 #include "salient/core/assert.h"
 #include "salient/core/error.h"
+#include "salient/retrieval/detail/table_checks.h"
 
 namespace salient::retrieval {
 namespace {
@@ -620,10 +621,9 @@ void TableSearchOptions::validate() const
     }
 }
 
-namespace {
-
-void check_tables(const CorrespondenceTables& tables, const Descriptor& a,
-                  const Descriptor& b, const char* who)
+void detail::check_tables(const CorrespondenceTables& tables,
+                          const Descriptor& a, const Descriptor& b,
+                          const char* who)
 {
     check_pair(a, b, who, Spread::Graph, tables.facet_count());
     if (a.spread.frequency != tables.frequency())
@@ -634,6 +634,10 @@ void check_tables(const CorrespondenceTables& tables, const Descriptor& a,
                          std::to_string(tables.frequency()));
     }
 }
+
+namespace {
+
+using detail::check_tables;
 
 // Relative slack of the pruning bounds of table_similarity(): a sum of m
 // terms in any order is within m eps of the exact sum (m <= 65 536 facets,
