@@ -155,15 +155,15 @@ TEST(TableOverlapBound, ExactWhenThePartsShareNoFacet)
             builder.build(parts, Channel::Protrusion, Spread::Graph);
         const Descriptor a = builder.build(random_sphere_parts(rng, 5, 0.3),
                                            Channel::Protrusion, Spread::Graph);
-        // one level per distinct value is exact only at those values: use
-        // B's values rounded up to 1/16 steps as the truth
+        // the bound rounds values up to the next of its 8 levels: B's
+        // values rounded up to 1/8 steps are the truth
         for (const Descriptor* query : {&a, &b})
         {
             const TableOverlapBound bound(t, builder, *query,
-                                          Mirroring::Include, 16);
+                                          Mirroring::Include, 8);
             Descriptor rounded = b;
             for (double& w : rounded.weights)
-                w = std::ceil(w * 16.0) / 16.0;
+                w = std::ceil(w * 8.0) / 8.0;
             rounded = builder.build(
                 [&] {
                     std::vector<SpherePart> p = parts;

@@ -67,6 +67,11 @@ SALIENT_VECTOR_CLONES void add_four_terms(Term t0, Term t1, Term t2, Term t3,
                   (std::min(t2.first, in2[j]) + std::min(t3.first, in3[j]));
 }
 
+// search() sums the reaching tables one by one while they are at most
+// 1 / kRestrictedShare of all (a sum over A's support each, against the
+// staged search's cost of about a few hundred such sums).
+constexpr std::size_t kRestrictedShare = 8;
+
 // Slots per tile of the bound's construction (see assign()).
 constexpr std::size_t kTileSlots = 128;
 
@@ -201,10 +206,11 @@ void TableOverlapBound::assign(const Descriptor& a)
             "TableOverlapBound: the descriptor was not made by this "
             "DescriptorBuilder (different SpreadOptions)");
     has_query_ = false;
-    a_values_ = a.values;
-    a_spread_ = a.spread;
-    a_channel_ = a.channel;
-    a_mass_ = a.mass;
+    a_ = a;
+    a_support_.clear();
+    for (std::size_t t = 0; t < a.values.size(); ++t)
+        if (a.values[t] > 0.0F)
+            a_support_.push_back(static_cast<std::uint16_t>(t));
     const DescriptorBuilder& builder = *builder_;
     const std::size_t n = facet_count_;
     const std::size_t slots = key_count_;
@@ -236,7 +242,7 @@ void TableOverlapBound::assign(const Descriptor& a)
             const std::uint16_t* in = met_facet_.data() + s * slots + first;
             float* out = met.data() + s * width;
             for (std::size_t i = 0; i < width; ++i)
-                out[i] = a_values_[in[i]];
+                out[i] = a_.values[in[i]];
         }
         for (std::size_t row = 0; row < levels * n; ++row)
         {
@@ -428,7 +434,7 @@ SimilarityResult TableOverlapBound::search(const Descriptor& b,
         throw InvalidOptions("TableOverlapBound::search: score_floor = " +
                              std::to_string(score_floor) + " is not finite");
     if (b.mode != Spread::Graph || b.values.size() != facet_count_ ||
-        !(b.spread == a_spread_) || b.channel != a_channel_ ||
+        !(b.spread == a_.spread) || b.channel != a_.channel ||
         b.facets.size() != b.weights.size())
         throw InputError(
             "TableOverlapBound::search: descriptor B does not fit the query "
@@ -436,18 +442,23 @@ SimilarityResult TableOverlapBound::search(const Descriptor& b,
             "channel)");
     if (!has_query_)
         throw InputError("TableOverlapBound::search: no query assigned");
+    thread_local std::vector<std::uint32_t> keys;
+    reaching_keys(b.facets, b.weights, score_floor, keys);
+    if (keys.size() > key_count_ / kRestrictedShare)
+    {
+        // too many to sum one by one: the staged search is faster, and
+        // gives the same result by definition
+        return table_similarity(*tables_, a_, b,
+                                {.mirroring = mirroring_,
+                                 .score_floor = score_floor});
+    }
     SimilarityResult result;
-    result.mass_a = a_mass_;
+    result.mass_a = a_.mass;
     result.mass_b = b.mass;
     result.mass_b_rotated = b.mass;
     result.evaluations = key_count_;
-    const bool has_support = std::any_of(a_values_.begin(), a_values_.end(),
-                                         [](float v) { return v > 0.0F; });
-    if (!has_support || b.mass <= 0.0)
+    if (a_support_.empty() || b.mass <= 0.0)
         return result;  // as table_similarity()
-
-    thread_local std::vector<std::uint32_t> keys;
-    reaching_keys(b.facets, b.weights, score_floor, keys);
     result.pruned_evaluations = key_count_ - keys.size();
     const std::size_t rotations = tables_->rotation_count();
     const std::span<const std::uint16_t> mirror = tables_->mirror();
@@ -455,16 +466,13 @@ SimilarityResult TableOverlapBound::search(const Descriptor& b,
     // order, in double
     const auto dist = [&](std::uint32_t key) {
         const bool mirrored = key >= rotations;
-        const std::span<const std::uint16_t> table =
-            tables_->table(mirrored ? key - rotations : key);
+        const std::uint16_t* table =
+            tables_->table(mirrored ? key - rotations : key).data();
         double sum = 0.0;
-        for (std::size_t t = 0; t < facet_count_; ++t)
+        for (const std::uint16_t t : a_support_)
         {
-            if (a_values_[t] > 0.0F)
-            {
-                const std::uint16_t s = mirrored ? mirror[table[t]] : table[t];
-                sum += static_cast<double>(std::min(a_values_[t], b.values[s]));
-            }
+            const std::uint16_t s = mirrored ? mirror[table[t]] : table[t];
+            sum += static_cast<double>(std::min(a_.values[t], b.values[s]));
         }
         return sum;
     };
@@ -498,9 +506,11 @@ SimilarityResult TableOverlapBound::search(const Descriptor& b,
 
 std::size_t TableOverlapBound::memory_bytes() const
 {
-    return (a_values_.capacity() + k_.capacity() + fine_max_.capacity() +
+    return (a_.values.capacity() + k_.capacity() + fine_max_.capacity() +
             coarse_max_.capacity()) *
                sizeof(float) +
+           (a_support_.capacity() + met_facet_.capacity()) *
+               sizeof(std::uint16_t) +
            (slot_key_.capacity() + fine_offsets_.capacity() +
             coarse_offsets_.capacity()) *
                sizeof(std::uint32_t);

@@ -101,8 +101,9 @@ public:
     /// table_similarity(tables, a, b, {mirroring, score_floor}) for the A
     /// this bound was built for: the same score, rotation, mirror flag and
     /// is_below_floor, by evaluating only the reaching keys (every other
-    /// key scores below the floor). `evaluations` counts every key ruled
-    /// on, `pruned_evaluations` those the bound ruled out.
+    /// key scores below the floor), or by table_similarity() itself when
+    /// more than an eighth of the keys reach. `evaluations` counts every
+    /// key ruled on, `pruned_evaluations` those ruled out.
     /// \param b [in] Spread::Graph, the same options and channel as A
     /// \param score_floor [in] finite, as TableSearchOptions::score_floor
     /// \throw InputError if `b` does not fit.
@@ -132,10 +133,8 @@ private:
     // P_R^-1 s for every facet s (rows) and slot
     std::vector<std::uint16_t> met_facet_;
     bool has_query_ = false;
-    std::vector<float> a_values_;
-    SpreadOptions a_spread_{};
-    Channel a_channel_ = Channel::Relation;
-    double a_mass_ = 0.0;
+    Descriptor a_{};                         // the query
+    std::vector<std::uint16_t> a_support_;  // facets with Phi_A > 0
     Mirroring mirroring_ = Mirroring::Exclude;
     int levels_ = 1;
     std::size_t facet_count_ = 0;

@@ -148,9 +148,9 @@ private:
 // Relative margin taken off a normalised floor before it is passed to the
 // table search as a raw one, against the rounding of the normalisation.
 constexpr double kFloorMargin = 1e-9;
-// Overlap bounds an index keeps for its next queries (a combined query
-// uses four).
-constexpr std::size_t kPooledOverlapBounds = 4;
+// Overlap bounds an index keeps for its next queries (one per concurrent
+// query).
+constexpr std::size_t kPooledOverlapBounds = 2;
 // What normalized_similarity() returns for a candidate its overlap bound
 // rules out (below any floor, like -1 for one a search found below it).
 constexpr double kRuledOut = -2.0;
@@ -513,44 +513,37 @@ SearchResult SearchIndex::rank(const SearchEntry& query, const Prepared& q,
     for (const Channel c : kChannels)
         (void)qd.get(
             c, rot == RotationSearch::Table ? Spread::Graph : Spread::Exact);
-    // The overlap bounds of the channels searched over every candidate
-    // (relation, or all four for the combined strategies), when there are
-    // enough candidates to repay building them.
-    struct OverlapBounds
+    // The overlap bound of the relation channel, which the seed
+    // strategies search over every candidate, when there are enough
+    // candidates to repay building it. Choice: not for the combined
+    // strategies, whose channel floors (what the mean still needs given
+    // the other channels' rank bounds) are too low for the bounds to rule
+    // much out: measured slower with them (docs/retrieval.md).
+    struct OverlapLease
     {
         const Impl& impl;
-        std::array<std::unique_ptr<TableOverlapBound>, kChannelCount> bounds{};
-        ~OverlapBounds()
-        {
-            for (auto& b : bounds)
-                impl.give_back(std::move(b));
-        }
-        std::unique_ptr<TableOverlapBound>& operator[](std::size_t c)
-        {
-            return bounds[c];
-        }
-    } overlap{s};
+        std::unique_ptr<TableOverlapBound> bound{};
+        ~OverlapLease() { impl.give_back(std::move(bound)); }
+    } relation_overlap{s};
     if (rot == RotationSearch::Table && options.use_bounds &&
         candidates.size() >= options.overlap_bound_candidates &&
-        options.strategy != Strategy::D2)
+        (options.strategy == Strategy::Relation ||
+         options.strategy == Strategy::Protrusion ||
+         options.strategy == Strategy::BoundaryStrength ||
+         options.strategy == Strategy::RelativeSize))
     {
-        const bool all = options.strategy == Strategy::Combined ||
-                         options.strategy == Strategy::CombinedD2;
-        for (const Channel c : kChannels)
-        {
-            if (c != Channel::Relation && !all)
-                continue;
-            overlap[channel_index(c)] = s.take_overlap(
-                qd.get(c, Spread::Graph), mir,
-                c == Channel::Relation ? 1 : kOverlapValueLevels);
-        }
+        relation_overlap.bound = s.take_overlap(
+            qd.get(Channel::Relation, Spread::Graph), mir, 1);
     }
+    const auto overlap_of = [&](Channel ch) -> const TableOverlapBound* {
+        return ch == Channel::Relation ? relation_overlap.bound.get()
+                                       : nullptr;
+    };
     std::atomic<std::size_t> ruled_out{0};
     const auto channel_score = [&](Channel ch) {
         return [&, ch](std::size_t i, double floor) {
             const double v = s.normalized_similarity(
-                qd, i, ch, rot, mir, options.accurate, floor,
-                overlap[channel_index(ch)].get());
+                qd, i, ch, rot, mir, options.accurate, floor, overlap_of(ch));
             if (v == kRuledOut)
                 ruled_out.fetch_add(1, std::memory_order_relaxed);
             return v;
@@ -606,15 +599,10 @@ SearchResult SearchIndex::rank(const SearchEntry& query, const Prepared& q,
                 rest -= bounds[c];
                 channel_floor = count * floor - sum - rest - 1e-9;
             }
-            values[c] = s.normalized_similarity(qd, i, kChannels[c], rot, mir,
-                                                options.accurate, channel_floor,
-                                                overlap[c].get());
+            values[c] = s.normalized_similarity(
+                qd, i, kChannels[c], rot, mir, options.accurate, channel_floor);
             if (values[c] < channel_floor)
-            {
-                if (values[c] == kRuledOut && c == order.front())
-                    ruled_out.fetch_add(1, std::memory_order_relaxed);
                 return -1.0;
-            }
             sum += values[c];
         }
         // summed in channel order, so the mean does not depend on the

@@ -81,15 +81,12 @@ inline constexpr AccurateSearchOptions kSearchAccurateBudget = [] {
     return o;
 }();
 
-/// Table-mode queries against at least this many candidates build the
-/// query's TableOverlapBound for each channel they search over every
-/// candidate (SearchOptions::overlap_bound_candidates). Choice: where
-/// building it (about 30 ms and 52 MB per channel at n = 8) costs less than
-/// the rotational searches it saves, measured in docs/retrieval.md.
+/// Table-mode queries of the seed strategies against at least this many
+/// candidates build the query's TableOverlapBound of the relation channel
+/// (SearchOptions::overlap_bound_candidates). Choice: about where building
+/// it (about 40 ms and 71 MB at n = 8) starts to cost less than the
+/// rotational searches it saves: measured in docs/retrieval.md.
 inline constexpr std::size_t kOverlapBoundCandidates = 1000;
-/// Value levels of the overlap bounds of the salience channels (relation,
-/// all values 1, needs one). Choice: measured in docs/retrieval.md.
-inline constexpr int kOverlapValueLevels = 2;
 
 /// Options of SearchIndex::query().
 struct SearchOptions
@@ -116,11 +113,13 @@ struct SearchOptions
     /// the exhaustive one (recall measured by bench/retrieval_scale_bench,
     /// docs/retrieval.md). 0, the default, keeps the search exact.
     std::size_t prefilter = 0;
-    /// Table-mode queries with at least this many candidates rule most of
-    /// them out by the query's single-part overlap bounds
-    /// (overlap_bound.h) before any rotational search, and search the rest
-    /// over the tables that may reach the floor only; the results are the
-    /// same either way. 0 always, SIZE_MAX never.
+    /// Table-mode queries of the seed strategies (relation and the fine
+    /// ones, whose coarse stage searches every candidate) with at least
+    /// this many candidates rule most of them out by the query's
+    /// single-part overlap bound (overlap_bound.h) before any rotational
+    /// search, and search the rest over the tables that may reach the
+    /// floor only; the results are the same either way. Not used by the
+    /// combined strategies (measured slower). 0 always, SIZE_MAX never.
     std::size_t overlap_bound_candidates = kOverlapBoundCandidates;
     /// The accurate rotation search's budget (RotationSearch::Accurate);
     /// its `mirroring` is ignored for `mirroring` above. Choice: a lighter
@@ -169,10 +168,9 @@ struct SearchResult
     /// Candidates scored (rotational searches started, or ruled out by
     /// an overlap bound).
     std::size_t exact_evaluations = 0;
-    /// Of exact_evaluations, the candidates the query's overlap bounds
+    /// Of exact_evaluations, the candidates the query's overlap bound
     /// ruled out before any rotational search (SearchOptions::
-    /// overlap_bound_candidates; for the combined strategies, by the first
-    /// channel tried).
+    /// overlap_bound_candidates).
     std::size_t overlap_rejections = 0;
     std::size_t candidates = 0;  ///< models that could be ranked
 };
@@ -189,11 +187,11 @@ struct SearchResult
 /// its floor (TableSearchOptions::score_floor; for Combined, what the mean
 /// still needs of each channel), so hopeless candidates stop early; the
 /// top k stay those of scoring every model. Against many candidates
-/// (SearchOptions::overlap_bound_candidates), a query first builds its
-/// single-part overlap bounds (overlap_bound.h), which rule most
-/// candidates out without a rotational search and leave the others only
-/// the tables that may reach the floor; the index keeps the memory of the
-/// last few of those bounds (about 52 MB each at n = 8) for its next
+/// (SearchOptions::overlap_bound_candidates), a seed-strategy query first
+/// builds its single-part overlap bound (overlap_bound.h), which rules
+/// most candidates out without a rotational search and leaves the others
+/// only the tables that may reach the floor; the index keeps the memory of
+/// the last two of those bounds (about 71 MB each at n = 8) for its next
 /// queries. Queries are const and thread-safe.
 class SearchIndex
 {
