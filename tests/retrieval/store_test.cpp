@@ -328,6 +328,16 @@ TEST(HashFile, MatchesBlake2bKnownAnswer)
         "bddd813c634239723171ef3fee98579b94964e3bb1cb3e427262c8c068d52319");
     EXPECT_EQ(h.size, 3U);
     EXPECT_THROW((void)hash_file(dir / "missing"), IoError);
+    // the same hash of the bytes in memory, and of a file larger than the
+    // streaming buffer
+    EXPECT_EQ(hash_bytes("abc").hex, h.hex);
+    EXPECT_EQ(hash_bytes("abc").size, 3U);
+    std::string big(200000, '\0');
+    for (std::size_t i = 0; i < big.size(); ++i)
+        big[i] = static_cast<char>((i * 7919) % 251);
+    test::write_bytes(dir / "big", big);
+    EXPECT_EQ(hash_bytes(big).hex, hash_file(dir / "big").hex);
+    EXPECT_NE(hash_bytes(big.substr(1)).hex, hash_file(dir / "big").hex);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <map>
 #include <numbers>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -245,6 +246,37 @@ TEST(WebServer, ThumbnailOfASphereIsACentredDisc)
     const Rgba w = decode_png(wide->body);
     EXPECT_EQ(w.width, 64);
     EXPECT_EQ(w.height, 32);
+}
+
+TEST(WebServer, SimultaneousFirstRequestsForAModelAllGetIt)
+{
+    // the first requests for a model wait for one decomposition of it and
+    // all get the same answer
+    WebEnvironment& env = WebEnvironment::get();
+    const std::string path =
+        "/api/models/" + std::to_string(env.id_of("star2.off")) + "/mesh";
+    constexpr int kClients = 4;
+    std::vector<std::string> bodies(kClients);
+    std::vector<int> statuses(kClients, 0);
+    std::vector<std::thread> threads;
+    for (int i = 0; i < kClients; ++i)
+        threads.emplace_back([&, i] {
+            const auto r = env.client()->Get(path);
+            if (r)
+            {
+                statuses[static_cast<std::size_t>(i)] = r->status;
+                bodies[static_cast<std::size_t>(i)] = r->body;
+            }
+        });
+    for (std::thread& t : threads)
+        t.join();
+    for (int i = 0; i < kClients; ++i)
+    {
+        EXPECT_EQ(statuses[static_cast<std::size_t>(i)], 200) << "client " << i;
+        EXPECT_EQ(bodies[static_cast<std::size_t>(i)], bodies[0])
+            << "client " << i;
+    }
+    EXPECT_NE(bodies[0].find("\"parts\""), std::string::npos) << bodies[0];
 }
 
 TEST(WebServer, MeshEndpointCarriesFacesAndTheirParts)

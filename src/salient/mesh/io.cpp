@@ -108,8 +108,6 @@ std::string serialise(const TriangleMesh& mesh, const MeshAttributes& attr,
 
 }  // namespace
 
-namespace detail {
-
 std::string read_file_bytes(const std::filesystem::path& path,
                             std::uint64_t max_bytes)
 {
@@ -156,8 +154,6 @@ std::string read_file_bytes(const std::filesystem::path& path,
     }
     return bytes;
 }
-
-}  // namespace detail
 
 void ReadOptions::validate() const
 {
@@ -216,7 +212,7 @@ MeshFile read_mesh(const std::filesystem::path& path, const ReadOptions& opt)
 {
     opt.validate();
     const MeshFormat format = format_from_path(path);
-    const std::string bytes = detail::read_file_bytes(path, opt.max_bytes);
+    const std::string bytes = read_file_bytes(path, opt.max_bytes);
     return read_mesh_from_bytes(bytes, format, path, opt);
 }
 

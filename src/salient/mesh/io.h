@@ -113,6 +113,14 @@ struct WriteOptions
 /// \throw InputError if the extension is not .off, .obj, .ply or .stl.
 [[nodiscard]] MeshFormat format_from_path(const std::filesystem::path& path);
 
+/// Reads a whole file into memory after checking its size against
+/// `max_bytes` (for instance to hash the bytes a reader then parses with
+/// read_mesh_from_bytes(), so that both see the same content).
+/// \throw IoError if it cannot be opened or read.
+/// \throw InputError if it is larger than `max_bytes`.
+[[nodiscard]] std::string read_file_bytes(const std::filesystem::path& path,
+                                          std::uint64_t max_bytes);
+
 /// Reads a mesh file, choosing the reader by extension.
 /// \throw InputError naming the file, the line or byte offset and the problem.
 /// \throw IoError if the file cannot be opened.

@@ -89,7 +89,7 @@ std::vector<std::int32_t> parse_seg(std::string_view bytes,
 std::vector<std::int32_t> read_seg(const std::filesystem::path& path,
                                    std::optional<std::size_t> expected_faces)
 {
-    const std::string bytes = detail::read_file_bytes(path, kMaxSegBytes);
+    const std::string bytes = read_file_bytes(path, kMaxSegBytes);
     return detail::parse_seg(bytes, path, expected_faces);
 }
 

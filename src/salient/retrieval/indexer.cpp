@@ -42,6 +42,8 @@ struct WorkItem
     std::string key{};  // absolute, lexically normal
     std::optional<std::string> label{};
     FileHash hash{};
+    // the file's bytes, read once: the ones hashed are the ones described
+    std::string bytes{};
     bool is_unchanged = false;
     std::optional<ModelRecord> record{};
     std::string failure{};
@@ -332,13 +334,17 @@ IndexReport index_files(ShapeStore& store,
                     item->label = jt->second;
                 try
                 {
-                    item->hash = hash_file(item->path);
+                    item->bytes = mesh::read_file_bytes(
+                        item->path, mesh::ReadOptions{}.max_bytes);
+                    item->hash = hash_bytes(item->bytes);
                     const std::lock_guard lock(store_mutex);
                     const std::optional<ModelSummary> old =
                         store.find(item->key);
                     item->is_unchanged = !options.force && is_same_settings &&
                                          old &&
                                          old->content_hash == item->hash.hex;
+                    if (item->is_unchanged)
+                        item->bytes = std::string();
                 }
                 catch (const Error& e)
                 {
@@ -355,7 +361,10 @@ IndexReport index_files(ShapeStore& store,
                     const auto t = Clock::now();
                     try
                     {
-                        const mesh::MeshFile file = mesh::read_mesh(item->path);
+                        const mesh::MeshFile file = mesh::read_mesh_from_bytes(
+                            item->bytes, mesh::format_from_path(item->path),
+                            item->path);
+                        item->bytes = std::string();
                         ShapeDescription d =
                             describe_mesh(file.mesh, options.describe);
                         item->record = std::move(d.record);

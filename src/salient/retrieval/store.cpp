@@ -777,6 +777,34 @@ std::string ShapeStore::check_integrity() const
     return first == "ok" ? std::string() : first;
 }
 
+namespace {
+
+std::string digest_hex(crypto_generichash_state& state)
+{
+    std::array<unsigned char, crypto_generichash_BYTES> digest{};
+    crypto_generichash_final(&state, digest.data(), digest.size());
+    std::array<char, 2 * crypto_generichash_BYTES + 1> hex{};
+    sodium_bin2hex(hex.data(), hex.size(), digest.data(), digest.size());
+    return hex.data();
+}
+
+}  // namespace
+
+FileHash hash_bytes(std::string_view bytes)
+{
+    if (sodium_init() < 0)
+        throw IoError("libsodium could not be initialised");
+    crypto_generichash_state state;
+    crypto_generichash_init(&state, nullptr, 0, crypto_generichash_BYTES);
+    crypto_generichash_update(
+        &state, reinterpret_cast<const unsigned char*>(bytes.data()),
+        static_cast<unsigned long long>(bytes.size()));
+    FileHash out;
+    out.size = bytes.size();
+    out.hex = digest_hex(state);
+    return out;
+}
+
 FileHash hash_file(const std::filesystem::path& path)
 {
     if (sodium_init() < 0)
@@ -801,11 +829,7 @@ FileHash hash_file(const std::filesystem::path& path)
     }
     if (in.bad())
         throw IoError(path.string() + ": read failed");
-    std::array<unsigned char, crypto_generichash_BYTES> digest{};
-    crypto_generichash_final(&state, digest.data(), digest.size());
-    std::array<char, 2 * crypto_generichash_BYTES + 1> hex{};
-    sodium_bin2hex(hex.data(), hex.size(), digest.data(), digest.size());
-    out.hex = hex.data();
+    out.hex = digest_hex(state);
     return out;
 }
 

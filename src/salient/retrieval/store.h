@@ -222,5 +222,8 @@ struct FileHash
 /// Hashes a file (libsodium crypto_generichash, streamed).
 /// \throw IoError naming the file if it cannot be read
 [[nodiscard]] FileHash hash_file(const std::filesystem::path& path);
+/// The same hash of bytes in memory (what hash_file() gives for a file
+/// holding them).
+[[nodiscard]] FileHash hash_bytes(std::string_view bytes);
 
 }  // namespace salient::retrieval

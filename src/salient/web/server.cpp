@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <limits>
 #include <list>
 #include <map>
@@ -328,6 +329,10 @@ struct Server::Impl
     std::list<std::pair<std::int64_t, std::shared_ptr<const ModelGeometry>>>
         geometry_lru;
     std::map<std::tuple<std::int64_t, int, int>, std::string> thumbnails;
+    // models being decomposed now, for the requests that want them too
+    std::map<std::int64_t,
+             std::shared_future<std::shared_ptr<const ModelGeometry>>>
+        in_flight;
 
     Impl(const fs::path& db, const ServerOptions& opt)
         : database(db.string()), options(opt)
@@ -383,22 +388,77 @@ struct Server::Impl
                     break;
                 }
         }
-        // Choice: decompose outside the lock; two simultaneous first
-        // requests for one model both decompose (the result is the same),
-        // rather than one request waiting behind another model's work.
+        // Decomposed outside the lock, once: a request for a model that
+        // another request is decomposing waits for that result (only for
+        // that model's work, never for another model's).
+        std::promise<std::shared_ptr<const ModelGeometry>> promise;
+        std::shared_future<std::shared_ptr<const ModelGeometry>> pending;
+        bool is_ours = false;
+        {
+            const std::lock_guard lock(cache_mutex);
+            if (const auto it = in_flight.find(m.id); it != in_flight.end())
+            {
+                pending = it->second;
+            }
+            else
+            {
+                pending = promise.get_future().share();
+                in_flight.emplace(m.id, pending);
+                is_ours = true;
+            }
+        }
+        if (!is_ours)
+            return pending.get();  // rethrows that request's error
+        try
+        {
+            auto g = load_geometry(m, who, *stamp);
+            {
+                const std::lock_guard lock(cache_mutex);
+                geometry_lru.emplace_front(m.id, g);
+                while (geometry_lru.size() > options.cached_models)
+                    geometry_lru.pop_back();
+                // thumbnails of an older geometry are stale
+                std::erase_if(thumbnails, [&](const auto& kv) {
+                    return std::get<0>(kv.first) == m.id;
+                });
+                in_flight.erase(m.id);
+            }
+            promise.set_value(g);
+            return g;
+        }
+        catch (...)
+        {
+            {
+                const std::lock_guard lock(cache_mutex);
+                in_flight.erase(m.id);
+            }
+            promise.set_exception(std::current_exception());
+            throw;
+        }
+    }
+
+    // Reads, checks and decomposes a model's file (no lock held).
+    std::shared_ptr<const ModelGeometry> load_geometry(
+        const ModelRecord& m, const std::string& who,
+        const std::pair<std::uint64_t, std::int64_t>& stamp) const
+    {
         auto g = std::make_shared<ModelGeometry>();
-        g->file_size = stamp->first;
-        g->mtime_ns = stamp->second;
-        const FileHash hash = hash_file(m.path);
-        if (hash.hex != m.content_hash)
-            throw HttpError(kConflict,
-                            who +
-                                ": the file changed since it was indexed "
-                                "(content hash differs); index it again");
+        g->file_size = stamp.first;
+        g->mtime_ns = stamp.second;
+        // the bytes read once: the ones hashed are the ones parsed
         mesh::MeshFile file;
         try
         {
-            file = mesh::read_mesh(m.path);
+            const mesh::ReadOptions read_options;
+            const std::string bytes =
+                mesh::read_file_bytes(m.path, read_options.max_bytes);
+            if (hash_bytes(bytes).hex != m.content_hash)
+                throw HttpError(kConflict,
+                                who +
+                                    ": the file changed since it was indexed "
+                                    "(content hash differs); index it again");
+            file = mesh::read_mesh_from_bytes(
+                bytes, mesh::format_from_path(m.path), m.path, read_options);
         }
         catch (const Error& e)
         {
@@ -421,14 +481,6 @@ struct Server::Impl
                                 "the stored parts; index it again");
         g->mesh = std::move(file.mesh);
         g->labels = std::move(dec.labels);
-        const std::lock_guard lock(cache_mutex);
-        geometry_lru.emplace_front(m.id, g);
-        while (geometry_lru.size() > options.cached_models)
-            geometry_lru.pop_back();
-        // thumbnails of an older geometry are stale
-        std::erase_if(thumbnails, [&](const auto& kv) {
-            return std::get<0>(kv.first) == m.id;
-        });
         return g;
     }
 

@@ -71,12 +71,6 @@ namespace salient::mesh::detail {
     std::string_view bytes, const std::filesystem::path& name,
     std::optional<std::size_t> expected_faces);
 
-/// Reads a whole file into memory after checking its size against
-/// `max_bytes`. \throw IoError if it cannot be opened or read.
-/// \throw InputError if it is larger than `max_bytes`.
-[[nodiscard]] std::string read_file_bytes(const std::filesystem::path& path,
-                                          std::uint64_t max_bytes);
-
 /// Appends `value` as locale-independent decimal text: the shortest string
 /// that reads back bit-identical (std::to_chars), or `%.Kf` fixed notation
 /// when `opt.precision` is K. \pre value is finite.
