@@ -63,6 +63,7 @@ int main(int argc, char** argv)
     bool latency_only = false;
     AccurateSearchOptions accurate = kSearchAccurateBudget;
     std::size_t overlap_candidates = kOverlapBoundCandidates;
+    std::size_t accurate_rerank = 0;
     app.add_option("--data", data, "Folder of meshes")->required();
     app.add_option("--labels", labels_csv, "mesh,class CSV")->required();
     app.add_option("--db", db, "Database (created or reused)");
@@ -79,6 +80,9 @@ int main(int argc, char** argv)
     app.add_option("--overlap-candidates", overlap_candidates,
                    "SearchOptions::overlap_bound_candidates (0: always build "
                    "the overlap bounds)");
+    app.add_option("--accurate-rerank", accurate_rerank,
+                   "SearchOptions::accurate_rerank (table rotation search "
+                   "only: the best M ranked again by the accurate search)");
     app.add_flag("--latency-only", latency_only,
                  "Time the queries, skip the leave-one-out scores");
     CLI11_PARSE(app, argc, argv);
@@ -147,6 +151,7 @@ int main(int argc, char** argv)
                                               : RotationSearch::Table;
         opt.accurate = accurate;
         opt.overlap_bound_candidates = overlap_candidates;
+        opt.accurate_rerank = accurate_rerank;
         // latency: top 10, one query at a time (the tables are built by
         // the first Table query, before the timed ones)
         opt.top = kDefaultTopCount;

@@ -112,6 +112,7 @@ struct QueryArgs
     std::string db;
     std::string strategy = "combined";
     std::string rotation = "table";
+    std::size_t rerank = kDefaultAccurateRerank;
     std::size_t top = kDefaultTopCount;
     std::size_t refine = kDefaultFineCount;
     double d2_weight = kDefaultD2Weight;
@@ -120,10 +121,13 @@ struct QueryArgs
 };
 
 SearchOptions search_options(const std::string& strategy,
-                             const std::string& rotation, bool no_mirror)
+                             const std::string& rotation, std::size_t rerank,
+                             bool no_mirror)
 {
-    return web::QueryParameters{
-        .strategy = strategy, .rotation = rotation, .mirroring = !no_mirror}
+    return web::QueryParameters{.strategy = strategy,
+                                .rotation = rotation,
+                                .rerank = rerank,
+                                .mirroring = !no_mirror}
         .search_options();
 }
 
@@ -132,6 +136,7 @@ int run_query(const QueryArgs& a, bool by_id)
     const auto t0 = Clock::now();
     const web::QueryParameters parameters{.strategy = a.strategy,
                                           .rotation = a.rotation,
+                                          .rerank = a.rerank,
                                           .mirroring = !a.no_mirror,
                                           .top = a.top,
                                           .refine = a.refine,
@@ -194,6 +199,7 @@ struct EvalArgs
         "relation,protrusion,boundary,size,combined,d2,"
         "combined-d2";
     std::string rotation = "table";
+    std::size_t rerank = kDefaultAccurateRerank;
     std::size_t refine = kDefaultFineCount;
     double d2_weight = kDefaultD2Weight;
     bool no_mirror = false;
@@ -275,12 +281,14 @@ int run_eval(const EvalArgs& a)
                          ": fewer than two labelled models (give "
                          "--labels CSV or index with --labels)");
 
-    json out = {{"schema", "salient.eval.retrieval/1"},
-                {"database", a.db},
-                {"models", index.size()},
-                {"rotation", a.rotation},
-                {"mirroring", !a.no_mirror},
-                {"refine", a.refine}};
+    json out = {
+        {"schema", "salient.eval.retrieval/1"},
+        {"database", a.db},
+        {"models", index.size()},
+        {"rotation", a.rotation},
+        {"rerank", a.rotation == "hybrid" ? json(a.rerank) : json(nullptr)},
+        {"mirroring", !a.no_mirror},
+        {"refine", a.refine}};
     json strategies = json::array();
     std::string csv =
         "strategy,class,queries,nn,ft,st,e,dcg,p0,p10,p20,p30,p40,p50,p60,"
@@ -291,7 +299,8 @@ int run_eval(const EvalArgs& a)
                     "ST", "E", "DCG", "query(s)");
     for (const std::string& name : split_list(a.strategies))
     {
-        SearchOptions opt = search_options(name, a.rotation, a.no_mirror);
+        SearchOptions opt =
+            search_options(name, a.rotation, a.rerank, a.no_mirror);
         opt.refine = a.refine;
         opt.d2_weight = a.d2_weight;
         opt.top = std::max<std::size_t>(index.size() - 1, 1);
@@ -395,7 +404,12 @@ Runner add_query_command(CLI::App& root)
                     "combined-d2")
         ->capture_default_str();
     cmd->add_option("--rotation", a->rotation,
-                    "Rotation search: table (the seed's) or accurate")
+                    "Rotation search: table (the seed's), accurate, or "
+                    "hybrid (the tables, then the best --rerank ranked again "
+                    "by the accurate search)")
+        ->capture_default_str();
+    cmd->add_option("--rerank", a->rerank,
+                    "Models the hybrid search ranks again")
         ->capture_default_str();
     cmd->add_option("--top", a->top, "Results")->capture_default_str();
     cmd->add_option("--refine", a->refine,
@@ -432,7 +446,10 @@ Runner add_eval_retrieval_command(CLI::App& eval)
                     "CSV of mesh,class rows (default: the stored labels)");
     cmd->add_option("--strategies", a->strategies, "Comma-separated strategies")
         ->capture_default_str();
-    cmd->add_option("--rotation", a->rotation, "table or accurate")
+    cmd->add_option("--rotation", a->rotation, "table, accurate or hybrid")
+        ->capture_default_str();
+    cmd->add_option("--rerank", a->rerank,
+                    "Models the hybrid search ranks again")
         ->capture_default_str();
     cmd->add_option("--refine", a->refine, "m of the fine strategies")
         ->capture_default_str();

@@ -79,6 +79,14 @@ constexpr Case kCases[] = {
     {4, Overlap::Sum, Channel::Protrusion, 2},
 };
 
+// A graph-spread descriptor of 1 to 8 random parts.
+Descriptor random_graph(const DescriptorBuilder& builder,
+                        Xoshiro256StarStar& rng, Channel channel)
+{
+    return builder.build(random_sphere_parts(rng, 1 + rng.next() % 8), channel,
+                         Spread::Graph);
+}
+
 TEST(TableOverlapBound, NoTableScoresAboveItsBound)
 {
     Xoshiro256StarStar rng(41);
@@ -89,12 +97,8 @@ TEST(TableOverlapBound, NoTableScoresAboveItsBound)
         for (int trial = 0; trial < 3; ++trial)
         {
             const std::string what = name(c, trial);
-            const Descriptor a =
-                builder.build(random_sphere_parts(rng, 1 + rng.next() % 8),
-                              c.channel, Spread::Graph);
-            const Descriptor b =
-                builder.build(random_sphere_parts(rng, 1 + rng.next() % 8),
-                              c.channel, Spread::Graph);
+            const Descriptor a = random_graph(builder, rng, c.channel);
+            const Descriptor b = random_graph(builder, rng, c.channel);
             const Mirroring mir =
                 trial % 2 == 0 ? Mirroring::Include : Mirroring::Exclude;
             const TableOverlapBound bound(t, builder, a, mir, c.levels);
@@ -192,16 +196,11 @@ TEST(TableOverlapBound, SearchIsTheTableSearch)
         for (int trial = 0; trial < 3; ++trial)
         {
             const std::string what = name(c, trial);
-            const Descriptor a =
-                builder.build(random_sphere_parts(rng, 1 + rng.next() % 8),
-                              c.channel, Spread::Graph);
+            const Descriptor a = random_graph(builder, rng, c.channel);
             // B: another shape, or A itself (many tables tie on a shape's
             // symmetric parts)
             const Descriptor b =
-                trial == 2 ? a
-                           : builder.build(
-                                 random_sphere_parts(rng, 1 + rng.next() % 8),
-                                 c.channel, Spread::Graph);
+                trial == 2 ? a : random_graph(builder, rng, c.channel);
             for (const Mirroring mir : {Mirroring::Exclude, Mirroring::Include})
             {
                 const TableOverlapBound bound(t, builder, a, mir, c.levels);

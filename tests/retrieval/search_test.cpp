@@ -385,6 +385,66 @@ TEST_F(SearchIndexSlow, D2RanksByHistogramAndNeedsHistograms)
     EXPECT_THROW((void)index_.query(q, o), InputError);
 }
 
+TEST(SearchIndex, AccurateRerankRanksTheTablesBestAgain)
+{
+    Xoshiro256StarStar rng(33);
+    SearchIndex index({.frequency = 3});
+    std::vector<SearchEntry> entries;
+    for (std::int64_t id = 0; id < 24; ++id)
+        entries.push_back(random_entry(rng, id));
+    index.add(std::move(entries));
+    for (const Strategy s :
+         {Strategy::Relation, Strategy::Protrusion, Strategy::CombinedD2})
+    {
+        SearchOptions table;
+        table.strategy = s;
+        table.top = 8;
+        table.refine = 3;
+        SearchOptions accurate = table;
+        accurate.rotation = RotationSearch::Accurate;
+        for (std::size_t q = 0; q < index.size(); q += 7)
+        {
+            const SearchResult t = index.query_entry(q, table);
+            // M = every candidate: the accurate search's own ranking
+            SearchOptions all = table;
+            all.accurate_rerank = index.size();
+            const SearchResult a = index.query_entry(q, accurate);
+            const SearchResult h_all = index.query_entry(q, all);
+            ASSERT_EQ(h_all.matches.size(), a.matches.size());
+            for (std::size_t i = 0; i < a.matches.size(); ++i)
+            {
+                EXPECT_EQ(h_all.matches[i].index, a.matches[i].index)
+                    << to_string(s) << " q " << q << " rank " << i;
+                EXPECT_EQ(h_all.matches[i].score, a.matches[i].score)
+                    << to_string(s) << " q " << q << " rank " << i;
+            }
+            // M = 3: the table's best three, in accurate order, then the
+            // table ranking's tail unchanged
+            SearchOptions three = table;
+            three.accurate_rerank = 3;
+            const SearchResult h = index.query_entry(q, three);
+            ASSERT_EQ(h.matches.size(), t.matches.size());
+            std::set<std::size_t> head_table;
+            std::set<std::size_t> head_hybrid;
+            for (std::size_t i = 0; i < 3; ++i)
+            {
+                head_table.insert(t.matches[i].index);
+                head_hybrid.insert(h.matches[i].index);
+            }
+            EXPECT_EQ(head_hybrid, head_table) << to_string(s) << " q " << q;
+            for (std::size_t i = 1; i < 3; ++i)
+                EXPECT_GE(h.matches[i - 1].score, h.matches[i].score)
+                    << to_string(s) << " q " << q;
+            for (std::size_t i = 3; i < t.matches.size(); ++i)
+            {
+                EXPECT_EQ(h.matches[i].index, t.matches[i].index)
+                    << to_string(s) << " q " << q << " rank " << i;
+                EXPECT_EQ(h.matches[i].score, t.matches[i].score);
+            }
+        }
+    }
+}
+
 TEST(SearchOptions, ValidatesAndNamesStrategies)
 {
     SearchOptions o;

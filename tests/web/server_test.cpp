@@ -176,6 +176,26 @@ TEST(WebServer, QueryByIdAnswersWhatTheCommandLinePrints)
                                   served["load_seconds"].get<double>(),
                                   served["query_seconds"].get<double>());
     EXPECT_EQ(direct.dump(2), served.dump(2));
+
+    // the hybrid search: the tables' best 3 ranked again accurately, the
+    // same answer from the server and the program
+    const auto h =
+        env.client()->Get("/api/query?id=" + std::to_string(id) +
+                          "&strategy=relation&rotation=hybrid&rerank=3&top=4");
+    ASSERT_TRUE(h);
+    ASSERT_EQ(h->status, 200) << h->body;
+    const json hybrid = body_json(h);
+    EXPECT_EQ(hybrid["rotation"], "hybrid");
+    EXPECT_EQ(hybrid["rerank"], 3);
+    EXPECT_TRUE(served["rerank"].is_null());
+    EXPECT_EQ(hybrid["results"][0]["id"], env.id_of("star3_turned.off"));
+    const ProgramResult hybrid_cli =
+        run_salient({"query", "--id", std::to_string(id), "--db",
+                     env.database(), "--strategy", "relation", "--rotation",
+                     "hybrid", "--rerank", "3", "--top", "4", "--json"});
+    ASSERT_EQ(hybrid_cli.exit_code, 0) << hybrid_cli.err;
+    EXPECT_EQ(without_times(hybrid),
+              without_times(json::parse(hybrid_cli.out)));
 }
 
 TEST(WebServer, QueryByUploadedMesh)
@@ -359,6 +379,8 @@ TEST(WebServer, AnswersEveryErrorWithItsStatus)
                  "unknown strategy 'best'", "bad strategy");
     expect_error(c->Get("/api/query?id=" + star3 + "&rotation=spin"), 400,
                  "unknown rotation search", "bad rotation");
+    expect_error(c->Get("/api/query?id=" + star3 + "&rotation=hybrid&rerank=0"),
+                 400, "rerank", "rerank 0");
     expect_error(c->Get("/api/query?id=" + star3 + "&top=0"), 400, "top",
                  "top 0");
     expect_error(c->Get("/api/query?id=" + star3 + "&top=ten"), 400, "top",

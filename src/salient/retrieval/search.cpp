@@ -505,6 +505,43 @@ SearchResult SearchIndex::rank(const SearchEntry& query, const Prepared& q,
         std::sort(candidates.begin(), candidates.end());
     }
 
+    if (rot == RotationSearch::Table && options.accurate_rerank > 0 &&
+        options.strategy != Strategy::D2)
+    {
+        // the table ranking's best M, ranked again by the accurate search
+        SearchOptions table = options;
+        table.accurate_rerank = 0;
+        table.top = std::max(options.top, options.accurate_rerank);
+        SearchResult out = rank_among(query, q, table, std::move(candidates));
+        const std::size_t m =
+            std::min(options.accurate_rerank, out.matches.size());
+        std::vector<std::size_t> best(m);
+        for (std::size_t i = 0; i < m; ++i)
+            best[i] = out.matches[i].index;
+        std::sort(best.begin(), best.end());
+        SearchOptions accurate = options;
+        accurate.rotation = RotationSearch::Accurate;
+        accurate.accurate_rerank = 0;
+        accurate.prefilter = 0;
+        accurate.top = m;
+        const SearchResult again =
+            rank_among(query, q, accurate, std::move(best));
+        std::copy(again.matches.begin(), again.matches.end(),
+                  out.matches.begin());
+        out.matches.resize(std::min(options.top, out.matches.size()));
+        out.exact_evaluations += again.exact_evaluations;
+        return out;
+    }
+    return rank_among(query, q, options, std::move(candidates));
+}
+
+SearchResult SearchIndex::rank_among(const SearchEntry& query,
+                                     const Prepared& q,
+                                     const SearchOptions& options,
+                                     std::vector<std::size_t> candidates) const
+{
+    const Impl& s = *impl_;
+    const RotationSearch rot = options.rotation;
     SearchResult out;
     out.candidates = candidates.size();
     const Mirroring mir = options.mirroring;
@@ -532,12 +569,11 @@ SearchResult SearchIndex::rank(const SearchEntry& query, const Prepared& q,
          options.strategy == Strategy::BoundaryStrength ||
          options.strategy == Strategy::RelativeSize))
     {
-        relation_overlap.bound = s.take_overlap(
-            qd.get(Channel::Relation, Spread::Graph), mir, 1);
+        relation_overlap.bound =
+            s.take_overlap(qd.get(Channel::Relation, Spread::Graph), mir, 1);
     }
     const auto overlap_of = [&](Channel ch) -> const TableOverlapBound* {
-        return ch == Channel::Relation ? relation_overlap.bound.get()
-                                       : nullptr;
+        return ch == Channel::Relation ? relation_overlap.bound.get() : nullptr;
     };
     std::atomic<std::size_t> ruled_out{0};
     const auto channel_score = [&](Channel ch) {

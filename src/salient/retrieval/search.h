@@ -88,6 +88,11 @@ inline constexpr AccurateSearchOptions kSearchAccurateBudget = [] {
 /// rotational searches it saves: measured in docs/retrieval.md.
 inline constexpr std::size_t kOverlapBoundCandidates = 1000;
 
+/// Models the hybrid search ranks again with the accurate search
+/// (SearchOptions::accurate_rerank, `--rotation hybrid`). Choice: measured
+/// on psb-dev in docs/retrieval.md.
+inline constexpr std::size_t kDefaultAccurateRerank = 16;
+
 /// Options of SearchIndex::query().
 struct SearchOptions
 {
@@ -121,6 +126,15 @@ struct SearchOptions
     /// floor only; the results are the same either way. Not used by the
     /// combined strategies (measured slower). 0 always, SIZE_MAX never.
     std::size_t overlap_bound_candidates = kOverlapBoundCandidates;
+    /// Beyond the seed: with RotationSearch::Table and M > 0, the table
+    /// ranking's best M models are ranked again by the same strategy with
+    /// the accurate search (`accurate`'s budget) and come first, in that
+    /// order and with their accurate scores; the others follow in table
+    /// order with their table scores (so scores may rise past the M-th).
+    /// Most of the accurate search's ranking at a fraction of its cost
+    /// (docs/retrieval.md). Ignored by D2 and by RotationSearch::Accurate;
+    /// 0, the default, leaves the table ranking.
+    std::size_t accurate_rerank = 0;
     /// The accurate rotation search's budget (RotationSearch::Accurate);
     /// its `mirroring` is ignored for `mirroring` above. Choice: a lighter
     /// budget than accurate_similarity()'s defaults (kSearchAccurateBudget:
@@ -247,6 +261,10 @@ private:
                                     const Prepared& prepared,
                                     const SearchOptions& options,
                                     std::size_t exclude) const;
+    [[nodiscard]] SearchResult rank_among(
+        const SearchEntry& query, const Prepared& prepared,
+        const SearchOptions& options,
+        std::vector<std::size_t> candidates) const;
     std::unique_ptr<Impl> impl_;
 };
 

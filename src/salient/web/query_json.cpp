@@ -22,13 +22,19 @@ SearchOptions QueryParameters::search_options() const
                              "' (relation, protrusion, boundary, size, "
                              "combined, d2, combined-d2)");
     o.strategy = *s;
-    if (rotation == "table")
+    if (rotation == "table" || rotation == "hybrid")
         o.rotation = RotationSearch::Table;
     else if (rotation == "accurate")
         o.rotation = RotationSearch::Accurate;
     else
         throw InvalidOptions("unknown rotation search '" + rotation +
-                             "' (table, accurate)");
+                             "' (table, accurate, hybrid)");
+    if (rotation == "hybrid")
+    {
+        if (rerank < 1)
+            throw InvalidOptions("rerank must be >= 1, got 0");
+        o.accurate_rerank = rerank;
+    }
     o.mirroring = mirroring ? Mirroring::Include : Mirroring::Exclude;
     o.top = top;
     o.refine = refine;
@@ -103,18 +109,21 @@ json query_json(const QueryParameters& parameters, std::string_view database,
                 double load_seconds, double query_seconds)
 {
     const SearchResult& result = outcome.result;
-    json out = {{"schema", kQuerySchema},
-                {"database", database},
-                {"strategy", parameters.strategy},
-                {"rotation", parameters.rotation},
-                {"mirroring", parameters.mirroring},
-                {"top", parameters.top},
-                {"refine", parameters.refine},
-                {"query", outcome.query},
-                {"candidates", result.candidates},
-                {"exact_evaluations", result.exact_evaluations},
-                {"load_seconds", load_seconds},
-                {"query_seconds", query_seconds}};
+    json out = {
+        {"schema", kQuerySchema},
+        {"database", database},
+        {"strategy", parameters.strategy},
+        {"rotation", parameters.rotation},
+        {"rerank", parameters.rotation == "hybrid" ? json(parameters.rerank)
+                                                   : json(nullptr)},
+        {"mirroring", parameters.mirroring},
+        {"top", parameters.top},
+        {"refine", parameters.refine},
+        {"query", outcome.query},
+        {"candidates", result.candidates},
+        {"exact_evaluations", result.exact_evaluations},
+        {"load_seconds", load_seconds},
+        {"query_seconds", query_seconds}};
     json results = json::array();
     for (std::size_t i = 0; i < result.matches.size(); ++i)
         results.push_back(match_json(index, result.matches[i], i + 1));

@@ -32,8 +32,12 @@ struct QueryParameters
     /// (retrieval::to_string(Strategy)).
     std::string strategy = "combined";
     /// Rotation search of eq. (3.3): "table" (the seed's correspondence
-    /// tables, eq. 3.4) or "accurate".
+    /// tables, eq. 3.4), "accurate", or "hybrid" (the tables, then the
+    /// best `rerank` ranked again by the accurate search:
+    /// SearchOptions::accurate_rerank).
     std::string rotation = "table";
+    /// Models the hybrid search ranks again, >= 1.
+    std::size_t rerank = retrieval::kDefaultAccurateRerank;
     /// Match mirror images too.
     bool mirroring = true;
     /// Results, >= 1.

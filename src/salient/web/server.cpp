@@ -187,7 +187,7 @@ std::optional<std::string> param(const httplib::Request& req, const char* name)
 }
 
 // The query parameters of GET and POST /api/query (strategy, rotation,
-// mirror, top, refine, d2_weight), defaults as `salient query`.
+// mirror, top, refine, rerank, d2_weight), defaults as `salient query`.
 QueryParameters query_parameters(const httplib::Request& req)
 {
     QueryParameters p;
@@ -202,6 +202,9 @@ QueryParameters query_parameters(const httplib::Request& req)
     if (auto v = param(req, "refine"))
         p.refine =
             parse_integer<std::size_t>("refine", *v, 1, kMaxQueryResults);
+    if (auto v = param(req, "rerank"))
+        p.rerank =
+            parse_integer<std::size_t>("rerank", *v, 1, kMaxQueryResults);
     if (auto v = param(req, "d2_weight"))
         p.d2_weight = parse_number("d2_weight", *v);
     return p;
