@@ -176,9 +176,18 @@ TEST(WebServer, QueryByIdAnswersWhatTheCommandLinePrints)
                                   served["load_seconds"].get<double>(),
                                   served["query_seconds"].get<double>());
     EXPECT_EQ(direct.dump(2), served.dump(2));
+    EXPECT_TRUE(served["rerank"].is_null());
+}
 
-    // the hybrid search: the tables' best 3 ranked again accurately, the
-    // same answer from the server and the program
+// Slow under the sanitizers (the hybrid search builds the n = 8
+// correspondence tables): the suite name ends in Slow so that the
+// sanitizer pass skips it; Release runs it.
+TEST(WebServerSlow, HybridQueryAnswersWhatTheCommandLinePrints)
+{
+    WebEnvironment& env = WebEnvironment::get();
+    const std::int64_t id = env.id_of("star3.off");
+    // the tables' best 3 ranked again accurately: the same answer from
+    // the server and the program
     const auto h =
         env.client()->Get("/api/query?id=" + std::to_string(id) +
                           "&strategy=relation&rotation=hybrid&rerank=3&top=4");
@@ -187,7 +196,6 @@ TEST(WebServer, QueryByIdAnswersWhatTheCommandLinePrints)
     const json hybrid = body_json(h);
     EXPECT_EQ(hybrid["rotation"], "hybrid");
     EXPECT_EQ(hybrid["rerank"], 3);
-    EXPECT_TRUE(served["rerank"].is_null());
     EXPECT_EQ(hybrid["results"][0]["id"], env.id_of("star3_turned.off"));
     const ProgramResult hybrid_cli =
         run_salient({"query", "--id", std::to_string(id), "--db",
