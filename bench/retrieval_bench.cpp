@@ -9,7 +9,8 @@
 //                   [--rotation table|accurate] [--strategies LIST]
 //                   [--timed-queries Q] [--latency-only]
 //                   [--accurate-hypotheses H] [--accurate-refine K]
-//                   [--accurate-evaluations E]
+//                   [--accurate-evaluations E] [--accurate-rerank M]
+//                   [--overlap-candidates N]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>

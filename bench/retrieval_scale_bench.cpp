@@ -11,7 +11,9 @@
 // queries, use_bounds = false) on an index of the first M entries.
 //
 //   retrieval_scale_bench [--entries N] [--queries Q] [--check-entries M]
-//                         [--seed S] [--strategy NAME]
+//                         [--seed S] [--strategy NAME] [--prefilter K,...]
+//                         [--overlap-candidates N]
+// (M >= N checks against an exhaustive scoring of the whole database).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>

@@ -448,9 +448,9 @@ SimilarityResult TableOverlapBound::search(const Descriptor& b,
     {
         // too many to sum one by one: the staged search is faster, and
         // gives the same result by definition
-        return table_similarity(*tables_, a_, b,
-                                {.mirroring = mirroring_,
-                                 .score_floor = score_floor});
+        return table_similarity(
+            *tables_, a_, b,
+            {.mirroring = mirroring_, .score_floor = score_floor});
     }
     SimilarityResult result;
     result.mass_a = a_.mass;

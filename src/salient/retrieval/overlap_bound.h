@@ -133,7 +133,7 @@ private:
     // P_R^-1 s for every facet s (rows) and slot
     std::vector<std::uint16_t> met_facet_;
     bool has_query_ = false;
-    Descriptor a_{};                         // the query
+    Descriptor a_{};                        // the query
     std::vector<std::uint16_t> a_support_;  // facets with Phi_A > 0
     Mirroring mirroring_ = Mirroring::Exclude;
     int levels_ = 1;
