@@ -59,7 +59,8 @@ int main(int argc, char** argv)
     std::string db = "retrieval_bench.db";
     std::string rotation = "table";
     std::string strategies =
-        "relation,protrusion,boundary,size,combined,d2,combined-d2";
+        "relation,protrusion,boundary,size,combined,d2,combined-d2,mu,d2-mu,"
+        "combined-d2-mu";
     std::size_t timed_queries = 20;
     bool latency_only = false;
     AccurateSearchOptions accurate = kSearchAccurateBudget;

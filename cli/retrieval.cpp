@@ -197,7 +197,7 @@ struct EvalArgs
     std::string labels;
     std::string strategies =
         "relation,protrusion,boundary,size,combined,d2,"
-        "combined-d2";
+        "combined-d2,mu,d2-mu,combined-d2-mu";
     std::string rotation = "table";
     std::size_t rerank = kDefaultAccurateRerank;
     std::size_t refine = kDefaultFineCount;
@@ -400,8 +400,8 @@ Runner add_query_command(CLI::App& root)
     mesh->excludes(id);
     cmd->add_option("--db", a->db, "Database file")->required();
     cmd->add_option("--strategy", a->strategy,
-                    "relation, protrusion, boundary, size, combined, d2 or "
-                    "combined-d2")
+                    "relation, protrusion, boundary, size, combined, d2, "
+                    "combined-d2, mu, d2-mu or combined-d2-mu")
         ->capture_default_str();
     cmd->add_option("--rotation", a->rotation,
                     "Rotation search: table (the seed's), accurate, or "
@@ -416,7 +416,8 @@ Runner add_query_command(CLI::App& root)
                     "m: coarse results the fine strategies re-rank")
         ->capture_default_str();
     cmd->add_option("--d2-weight", a->d2_weight,
-                    "Weight of D2 in combined-d2, [0, 1]")
+                    "Weight of D2 in combined-d2 (of d2-mu in "
+                    "combined-d2-mu), [0, 1]")
         ->capture_default_str();
     cmd->add_flag("--no-mirror", a->no_mirror, "Do not match mirror images");
     cmd->add_flag("--json", a->json,
@@ -453,7 +454,8 @@ Runner add_eval_retrieval_command(CLI::App& eval)
         ->capture_default_str();
     cmd->add_option("--refine", a->refine, "m of the fine strategies")
         ->capture_default_str();
-    cmd->add_option("--d2-weight", a->d2_weight, "Weight of D2 in combined-d2")
+    cmd->add_option("--d2-weight", a->d2_weight,
+                    "Weight of D2 in combined-d2 (of d2-mu in combined-d2-mu)")
         ->capture_default_str();
     cmd->add_flag("--no-mirror", a->no_mirror, "Do not match mirror images");
     cmd->add_option("--csv", a->csv, "Write per-class scores as CSV");

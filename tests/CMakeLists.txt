@@ -87,6 +87,7 @@ salient_add_test(retrieval
     retrieval/similarity_test.cpp
     retrieval/overlap_bound_test.cpp
     retrieval/d2_test.cpp
+    retrieval/mu_distribution_test.cpp
     retrieval/store_test.cpp
     retrieval/evaluation_test.cpp
     retrieval/indexer_test.cpp

@@ -95,6 +95,16 @@ void index_query_and_evaluate(const std::string& rotation)
                      "2"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("Four"), std::string::npos) << r.out;
+    // the fused strategy: the 4-limb star first, its score in [0, 1]
+    r = run_salient({"query", (dir / "query.off").string(), "--db", db,
+                     "--strategy", "combined-d2-mu", "--rotation", rotation,
+                     "--top", "2", "--json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json fused = json::parse(r.out);
+    ASSERT_EQ(fused["results"].size(), 2U);
+    EXPECT_EQ(fused["results"][0]["label"], "Four");
+    EXPECT_GT(fused["results"][0]["score"].get<double>(), 0.0);
+    EXPECT_LE(fused["results"][0]["score"].get<double>(), 1.0);
 
     // evaluation: JSON, CSV and SVG
     r = run_salient({"eval", "retrieval", "--db", db, "--strategies",
@@ -233,7 +243,7 @@ TEST(RetrievalCli, AKilledIndexRunResumesWithWholeModels)
         for (const retrieval::ModelRecord& m : r.load_all())
         {
             EXPECT_FALSE(m.parts.empty()) << m.path;
-            EXPECT_EQ(m.arrays.size(), 5U) << m.path;
+            EXPECT_EQ(m.arrays.size(), 6U) << m.path;
         }
     }
     const ProgramResult r = run_salient({"index", (dir / "meshes").string(),

@@ -71,11 +71,16 @@ SearchEntry configuration(int k, const Eigen::Matrix3d& R, std::int64_t id,
     }
     e.d2 = std::vector<double>(8, 1.0 / 8.0);
     e.d2[static_cast<std::size_t>(k) % 8] += 0.1;
-    double sum = 0.0;
-    for (const double v : e.d2)
-        sum += v;
-    for (double& v : e.d2)
-        v /= sum;
+    e.mu = std::vector<double>(8, 1.0 / 8.0);
+    e.mu[static_cast<std::size_t>(k + 3) % 8] += 0.3;
+    for (std::vector<double>* h : {&e.d2, &e.mu})
+    {
+        double sum = 0.0;
+        for (const double v : *h)
+            sum += v;
+        for (double& v : *h)
+            v /= sum;
+    }
     return e;
 }
 
@@ -90,6 +95,19 @@ SearchEntry random_entry(Xoshiro256StarStar& rng, std::int64_t id)
     e.parts = random_sphere_parts(rng, parts);
     e.d2 = std::vector<double>(4, 0.25);
     e.d2[parts % 4] += 0.2 * rng.next_double();
+    // a mu distribution with a random peak, from a generator of its own
+    // (so the parts are those of the stream before mu existed)
+    Xoshiro256StarStar own(0x3c00 + static_cast<std::uint64_t>(id));
+    e.mu = std::vector<double>(4, 0.1);
+    e.mu[own.next() % 4] += 0.6 * own.next_double();
+    for (std::vector<double>* h : {&e.d2, &e.mu})
+    {
+        double sum = 0.0;
+        for (const double v : *h)
+            sum += v;
+        for (double& v : *h)
+            v /= sum;
+    }
     return e;
 }
 
@@ -150,8 +168,9 @@ TEST(SearchIndex, FloorsAndBoundsKeepTheExactTopKOfTableSearches)
     std::size_t saved = 0;
     // with the overlap bounds of overlap_bound.h (0: always) and without
     for (const std::size_t overlap : {std::size_t{0}, SIZE_MAX})
-        for (const Strategy s : {Strategy::Relation, Strategy::Protrusion,
-                                 Strategy::Combined, Strategy::CombinedD2})
+        for (const Strategy s :
+             {Strategy::Relation, Strategy::Protrusion, Strategy::Combined,
+              Strategy::CombinedD2, Strategy::CombinedD2Mu})
         {
             SearchOptions with;
             with.strategy = s;
@@ -308,8 +327,8 @@ TEST_F(SearchIndexSlow, BoundsNeverChangeTheTopK)
 {
     for (const RotationSearch rot :
          {RotationSearch::Table, RotationSearch::Accurate})
-        for (const Strategy s :
-             {Strategy::Relation, Strategy::Combined, Strategy::CombinedD2})
+        for (const Strategy s : {Strategy::Relation, Strategy::Combined,
+                                 Strategy::CombinedD2, Strategy::CombinedD2Mu})
         {
             SearchOptions with;
             with.strategy = s;
@@ -445,6 +464,126 @@ TEST(SearchIndex, AccurateRerankRanksTheTablesBestAgain)
     }
 }
 
+// The fused strategies weigh each term by its share over its mean
+// dissimilarity among the entries (every pair here), and score by the
+// weighted sum of the terms' scores.
+TEST(SearchIndex, FusedStrategiesWeighTermsByTheirMeanDissimilarity)
+{
+    Xoshiro256StarStar rng(83);
+    SearchIndex index({.frequency = 3});
+    std::vector<SearchEntry> entries;
+    // 22 entries: 231 pairs, all of them within kFusionCombinedPairs
+    static_assert(22 * 21 / 2 <= kFusionCombinedPairs);
+    for (std::int64_t id = 0; id < 22; ++id)
+        entries.push_back(random_entry(rng, id));
+    index.add(entries);
+    const auto score = [](const std::vector<double>& a,
+                          const std::vector<double>& b) {
+        double l1 = 0.0;
+        for (std::size_t i = 0; i < a.size(); ++i)
+            l1 += std::abs(a[i] - b[i]);
+        return 1.0 - l1 / 2.0;
+    };
+    double d2_mean = 0.0;
+    double mu_mean = 0.0;
+    double pairs = 0.0;
+    for (std::size_t i = 0; i < entries.size(); ++i)
+        for (std::size_t j = i + 1; j < entries.size(); ++j)
+        {
+            d2_mean += 1.0 - score(entries[i].d2, entries[j].d2);
+            mu_mean += 1.0 - score(entries[i].mu, entries[j].mu);
+            pairs += 1.0;
+        }
+    d2_mean /= pairs;
+    mu_mean /= pairs;
+
+    SearchOptions o;
+    o.strategy = Strategy::D2Mu;
+    o.top = index.size();
+    const FusionWeights f = index.fusion_weights(o);
+    EXPECT_NEAR(f.d2_mean, d2_mean, 1e-12);
+    EXPECT_NEAR(f.mu_mean, mu_mean, 1e-12);
+    EXPECT_EQ(f.combined, 0.0);
+    EXPECT_NEAR(f.d2, (1.0 / d2_mean) / (1.0 / d2_mean + 1.0 / mu_mean), 1e-12);
+    EXPECT_NEAR(f.d2 + f.mu, 1.0, 1e-12);
+    // the distribution whose values spread less weighs more
+    EXPECT_EQ(f.d2 > f.mu, d2_mean < mu_mean);
+    const SearchResult r = index.query_entry(5, o);
+    ASSERT_EQ(r.matches.size(), index.size() - 1);
+    for (std::size_t k = 0; k < r.matches.size(); ++k)
+    {
+        const SearchEntry& e = entries[r.matches[k].index];
+        EXPECT_NEAR(r.matches[k].score,
+                    f.d2 * score(entries[5].d2, e.d2) +
+                        f.mu * score(entries[5].mu, e.mu),
+                    1e-12);
+        if (k > 0)
+        {
+            EXPECT_LE(r.matches[k].score, r.matches[k - 1].score);
+        }
+    }
+
+    // with Combined: its mean is estimated by searches (every pair here)
+    o.strategy = Strategy::CombinedD2Mu;
+    o.d2_weight = 0.5;
+    const FusionWeights g = index.fusion_weights(o);
+    SearchOptions c;
+    c.strategy = Strategy::Combined;
+    c.top = index.size();
+    double combined_mean = 0.0;
+    for (std::size_t i = 0; i < entries.size(); ++i)
+    {
+        const SearchResult all = index.query_entry(i, c);
+        for (const SearchMatch& m : all.matches)
+            if (m.index > i)
+                combined_mean += 1.0 - m.score;
+    }
+    combined_mean /= pairs;
+    EXPECT_NEAR(g.combined_mean, combined_mean, 1e-9);
+    const double wc = 0.5 / combined_mean;
+    const double wd = 0.25 / d2_mean;
+    const double wm = 0.25 / mu_mean;
+    EXPECT_NEAR(g.combined, wc / (wc + wd + wm), 1e-9);
+    EXPECT_NEAR(g.mu, wm / (wc + wd + wm), 1e-9);
+    EXPECT_NEAR(g.combined + g.d2 + g.mu, 1.0, 1e-12);
+    const SearchResult all = index.query_entry(5, c);
+    const SearchResult fused = index.query_entry(5, o);
+    ASSERT_EQ(fused.matches.size(), all.matches.size());
+    for (const SearchMatch& m : fused.matches)
+    {
+        const auto it = std::find_if(
+            all.matches.begin(), all.matches.end(),
+            [&](const SearchMatch& x) { return x.index == m.index; });
+        ASSERT_NE(it, all.matches.end());
+        const SearchEntry& e = entries[m.index];
+        EXPECT_NEAR(m.score,
+                    g.combined * it->score + g.d2 * score(entries[5].d2, e.d2) +
+                        g.mu * score(entries[5].mu, e.mu),
+                    1e-9);
+    }
+    // weights are 0 where nothing is fused
+    o.strategy = Strategy::CombinedD2;
+    EXPECT_EQ(index.fusion_weights(o).d2, 0.0);
+
+    // an entry without a mu distribution (an older database) is named
+    SearchEntry old = entries[0];
+    old.mu.clear();
+    index.add(std::move(old));
+    SearchOptions mu;
+    mu.strategy = Strategy::Mu;
+    try
+    {
+        (void)index.query_entry(3, mu);
+        ADD_FAILURE() << "no error";
+    }
+    catch (const InputError& e)
+    {
+        EXPECT_NE(std::string(e.what()).find("no mu distribution"),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
 TEST(SearchOptions, ValidatesAndNamesStrategies)
 {
     SearchOptions o;
@@ -479,6 +618,7 @@ TEST(SearchSlow, StarsRetrieveTheirRotatedScaledAndRetriangulatedCopies)
         e.label = label_of(k);
         e.parts = desc.parts;
         e.d2 = desc.d2.pdf;
+        e.mu = desc.mu.pdf;
         index.add(std::move(e));
     }
     Xoshiro256StarStar rng(3);
@@ -486,35 +626,37 @@ TEST(SearchSlow, StarsRetrieveTheirRotatedScaledAndRetriangulatedCopies)
     // salience descriptors alone (Strategy::Combined) rank the 4-limb star
     // above the 3-limb one for the 3-limb query, a known weakness.
     SearchOptions o;
-    o.strategy = Strategy::CombinedD2;
     o.top = 5;
-    for (const int k : {3, 4, 5})
-    {
-        // rotated, scaled by 7 and re-triangulated (another resolution)
-        mesh::TriangleMesh m = star(k, 6000);
-        const Eigen::Matrix3d R = ball_rotation(rng);
-        for (Eigen::Vector3d& p : m.positions)
-            p = 7.0 * (R * p);
-        const ShapeDescription desc = describe_mesh(m, d);
-        SearchEntry q;
-        q.parts = desc.parts;
-        q.d2 = desc.d2.pdf;
-        const SearchResult r = index.query(q, o);
-        ASSERT_FALSE(r.matches.empty());
-        EXPECT_EQ(index.entries()[r.matches[0].index].label,
-                  std::optional<std::string>(label_of(k)));
-        // K limbs is more like K than like K + 2
-        double score_k = -1.0;
-        double score_k2 = -1.0;
-        for (const SearchMatch& mt : r.matches)
+    for (const Strategy s : {Strategy::CombinedD2, Strategy::CombinedD2Mu})
+        for (const int k : {3, 4, 5})
         {
-            if (index.entries()[mt.index].label == label_of(k))
-                score_k = mt.score;
-            if (index.entries()[mt.index].label == label_of(k + 2))
-                score_k2 = mt.score;
+            o.strategy = s;
+            // rotated, scaled by 7 and re-triangulated (another resolution)
+            mesh::TriangleMesh m = star(k, 6000);
+            const Eigen::Matrix3d R = ball_rotation(rng);
+            for (Eigen::Vector3d& p : m.positions)
+                p = 7.0 * (R * p);
+            const ShapeDescription desc = describe_mesh(m, d);
+            SearchEntry q;
+            q.parts = desc.parts;
+            q.d2 = desc.d2.pdf;
+            q.mu = desc.mu.pdf;
+            const SearchResult r = index.query(q, o);
+            ASSERT_FALSE(r.matches.empty());
+            EXPECT_EQ(index.entries()[r.matches[0].index].label,
+                      std::optional<std::string>(label_of(k)));
+            // K limbs is more like K than like K + 2
+            double score_k = -1.0;
+            double score_k2 = -1.0;
+            for (const SearchMatch& mt : r.matches)
+            {
+                if (index.entries()[mt.index].label == label_of(k))
+                    score_k = mt.score;
+                if (index.entries()[mt.index].label == label_of(k + 2))
+                    score_k2 = mt.score;
+            }
+            EXPECT_GT(score_k, score_k2) << to_string(s) << " K = " << k;
         }
-        EXPECT_GT(score_k, score_k2) << "K = " << k;
-    }
 }
 
 }  // namespace

@@ -84,6 +84,7 @@ TEST(WebRobustness, RandomQueriesGetWellFormedAnswers)
                                              "relation",
                                              "d2",
                                              "combined-d2",
+                                             "combined-d2-mu",
                                              "accurate",
                                              "table",
                                              "1e3",

@@ -69,6 +69,7 @@ void DescribeOptions::validate() const
     sphere.validate();
     spread.validate();
     d2.validate();
+    mu.validate();
 }
 
 std::string settings_fingerprint(const DescribeOptions& o)
@@ -95,6 +96,7 @@ std::string settings_fingerprint(const DescribeOptions& o)
     s += ";d2=" + std::to_string(o.d2.pairs) + "," + std::to_string(o.d2.bins) +
          "," + number(o.d2.range) + "," + std::to_string(o.d2.seed) + "," +
          std::to_string(static_cast<int>(o.d2.normalization));
+    s += ";mu=" + std::to_string(o.mu.bins) + "," + number(o.mu.range);
     return s;
 }
 
@@ -252,6 +254,15 @@ ShapeDescription describe_mesh(const mesh::TriangleMesh& mesh,
     for (const double v : out.d2.pdf)
         d2.values.push_back(static_cast<float>(v));
     rec.arrays.push_back(std::move(d2));
+
+    // beyond the seed: the distribution of the decomposition's mu
+    out.mu =
+        compute_mu_distribution(dec.protrusion.mu, dual.areas(), options.mu);
+    NamedArray mu{std::string(kMuArrayName), {}};
+    mu.values.reserve(out.mu.pdf.size());
+    for (const double v : out.mu.pdf)
+        mu.values.push_back(static_cast<float>(v));
+    rec.arrays.push_back(std::move(mu));
     std::sort(rec.arrays.begin(), rec.arrays.end(),
               [](const NamedArray& a, const NamedArray& b) {
                   return a.name < b.name;

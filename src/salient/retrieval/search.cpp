@@ -3,6 +3,7 @@
 // (search.h).
 #include "salient/retrieval/search.h"
 
+#include <tbb/collaborative_call_once.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
@@ -17,38 +18,65 @@
 
 #include "salient/core/error.h"
 #include "salient/retrieval/indexer.h"
+#include "salient/retrieval/mu_distribution.h"
 #include "salient/retrieval/overlap_bound.h"
 
 namespace salient::retrieval {
 namespace {
 
-constexpr std::array<Strategy, 7> kStrategies = {
+constexpr std::array<Strategy, 10> kStrategies = {
     Strategy::Relation,     Strategy::Protrusion, Strategy::BoundaryStrength,
     Strategy::RelativeSize, Strategy::Combined,   Strategy::D2,
-    Strategy::CombinedD2};
+    Strategy::CombinedD2,   Strategy::Mu,         Strategy::D2Mu,
+    Strategy::CombinedD2Mu};
 
 // Exact evaluations are run in batches of this many candidates (in bound
 // order) between two checks of the stopping rule: enough to keep both
 // cores busy, few enough that little work is wasted past the stop.
 constexpr std::size_t kBatch = 16;
 
+// Seed of the pairs that estimate the fused strategies' means.
+constexpr std::uint64_t kPairSeed = 0xf05e'0000'0000'0001ULL;
+
+// Every pair i < j of n entries if there are at most `most`, else `most`
+// pairs of distinct entries drawn with `seed`.
+std::vector<std::pair<std::size_t, std::size_t>> sample_pairs(
+    std::size_t n, std::size_t most, std::uint64_t seed)
+{
+    std::vector<std::pair<std::size_t, std::size_t>> out;
+    if (n < 2)
+        return out;
+    if (n * (n - 1) / 2 <= most)
+    {
+        for (std::size_t i = 0; i < n; ++i)
+            for (std::size_t j = i + 1; j < n; ++j)
+                out.emplace_back(i, j);
+        return out;
+    }
+    SplitMix64 rng(seed);
+    out.reserve(most);
+    while (out.size() < most)
+    {
+        const std::size_t i = rng.next() % n;
+        std::size_t j = rng.next() % (n - 1);
+        if (j >= i)
+            ++j;
+        out.emplace_back(i, j);
+    }
+    return out;
+}
+
+// A mean dissimilarity, 1 when there is nothing to average or it is 0
+// (every pair identical), so that it can divide.
+double mean_or_one(double sum, std::size_t count)
+{
+    const double m = count > 0 ? sum / static_cast<double>(count) : 0.0;
+    return m > 0.0 ? m : 1.0;
+}
+
 std::size_t channel_index(Channel c)
 {
     return static_cast<std::size_t>(c);
-}
-
-double d2_score(const std::vector<double>& a, const std::vector<double>& b)
-{
-    // 1 - L1 / 2 of two PDFs, in [0, 1] (d2_distance's L1Pdf, without the
-    // histogram wrapper the store does not keep)
-    if (a.size() != b.size())
-        throw InputError("D2 histograms of different sizes (" +
-                         std::to_string(a.size()) + " and " +
-                         std::to_string(b.size()) + ")");
-    double l1 = 0.0;
-    for (std::size_t i = 0; i < a.size(); ++i)
-        l1 += std::abs(a[i] - b[i]);
-    return 1.0 - 0.5 * l1;
 }
 
 }  // namespace
@@ -71,8 +99,19 @@ std::string_view to_string(Strategy s)
             return "d2";
         case Strategy::CombinedD2:
             return "combined-d2";
+        case Strategy::Mu:
+            return "mu";
+        case Strategy::D2Mu:
+            return "d2-mu";
+        case Strategy::CombinedD2Mu:
+            return "combined-d2-mu";
     }
     return "unknown";
+}
+
+bool uses_rotation_search(Strategy s)
+{
+    return s != Strategy::D2 && s != Strategy::Mu && s != Strategy::D2Mu;
 }
 
 std::optional<Strategy> strategy_from_string(std::string_view name)
@@ -175,6 +214,20 @@ struct SearchIndex::Impl
     // fresh pages per query costs more than computing the bound.
     mutable std::mutex overlap_mutex;
     mutable std::vector<std::unique_ptr<TableOverlapBound>> overlap_pool;
+    // The fused strategies' mean dissimilarities (FusionWeights), computed
+    // on first use and reset by add(): the distributions', and Combined's
+    // per rotation search and mirroring. collaborative_call_once lets the
+    // waiting threads help with the parallel work instead of blocking
+    // inside a TBB task.
+    struct Means
+    {
+        tbb::collaborative_once_flag distributions_once;
+        double d2 = 1.0;
+        double mu = 1.0;
+        std::array<tbb::collaborative_once_flag, 4> combined_once;
+        std::array<double, 4> combined{1.0, 1.0, 1.0, 1.0};
+    };
+    mutable std::unique_ptr<Means> means = std::make_unique<Means>();
 
     Impl(const SpreadOptions& s, PartAnchor a)
         : spread(s), anchor(a), builder(s), signatures(builder)
@@ -334,6 +387,7 @@ void SearchIndex::add(SearchEntry entry)
 {
     impl_->prepared.push_back(impl_->prepare(entry));
     impl_->entries.push_back(std::move(entry));
+    impl_->means = std::make_unique<Impl::Means>();
 }
 
 void SearchIndex::add(std::vector<SearchEntry> entries)
@@ -345,6 +399,85 @@ void SearchIndex::add(std::vector<SearchEntry> entries)
     });
     for (SearchEntry& e : entries)
         impl_->entries.push_back(std::move(e));
+    impl_->means = std::make_unique<Impl::Means>();
+}
+
+FusionWeights SearchIndex::fusion_weights(const SearchOptions& options) const
+{
+    const Impl& s = *impl_;
+    FusionWeights f;
+    double tc = 0.0;
+    if (options.strategy == Strategy::CombinedD2Mu)
+        tc = 1.0 - options.d2_weight;
+    else if (options.strategy != Strategy::D2Mu)
+        return f;
+    const double tg =
+        options.strategy == Strategy::D2Mu ? 0.5 : 0.5 * options.d2_weight;
+    Impl::Means& means = *s.means;
+    tbb::collaborative_call_once(means.distributions_once, [&] {
+        const auto pairs =
+            sample_pairs(s.entries.size(), kFusionDistributionPairs, kPairSeed);
+        double d2 = 0.0;
+        double mu = 0.0;
+        std::size_t n_d2 = 0;
+        std::size_t n_mu = 0;
+        for (const auto& [i, j] : pairs)
+        {
+            const SearchEntry& a = s.entries[i];
+            const SearchEntry& b = s.entries[j];
+            if (!a.d2.empty() && a.d2.size() == b.d2.size())
+            {
+                d2 += 1.0 - pdf_similarity(a.d2, b.d2);
+                ++n_d2;
+            }
+            if (!a.mu.empty() && a.mu.size() == b.mu.size())
+            {
+                mu += 1.0 - pdf_similarity(a.mu, b.mu);
+                ++n_mu;
+            }
+        }
+        means.d2 = mean_or_one(d2, n_d2);
+        means.mu = mean_or_one(mu, n_mu);
+    });
+    f.d2_mean = means.d2;
+    f.mu_mean = means.mu;
+    if (tc > 0.0)
+    {
+        const std::size_t key =
+            2 * static_cast<std::size_t>(options.rotation) +
+            (options.mirroring == Mirroring::Include ? 1 : 0);
+        tbb::collaborative_call_once(means.combined_once.at(key), [&] {
+            const auto pairs =
+                sample_pairs(s.entries.size(), kFusionCombinedPairs, kPairSeed);
+            SearchOptions o;
+            o.strategy = Strategy::Combined;
+            o.rotation = options.rotation;
+            o.mirroring = options.mirroring;
+            o.use_bounds = false;
+            o.top = 1;
+            o.overlap_bound_candidates = SIZE_MAX;
+            std::vector<double> d(pairs.size());
+            tbb::parallel_for(std::size_t{0}, pairs.size(), [&](std::size_t k) {
+                const auto [i, j] = pairs[k];
+                const SearchResult r =
+                    rank_among(s.entries[i], s.prepared[i], o, {j});
+                d[k] = 1.0 - r.matches.at(0).score;
+            });
+            double sum = 0.0;
+            for (const double v : d)  // in pair order: deterministic
+                sum += v;
+            means.combined[key] = mean_or_one(sum, d.size());
+        });
+        f.combined_mean = means.combined[key];
+    }
+    const double wc = tc / f.combined_mean;
+    const double wd = tg / f.d2_mean;
+    const double wm = tg / f.mu_mean;
+    const double total = wc + wd + wm;
+    f.combined = wc / total;
+    f.d2 = wd / total;
+    f.mu = wm / total;
+    return f;
 }
 
 SearchIndex SearchIndex::from_store(const ShapeStore& store,
@@ -364,8 +497,12 @@ SearchIndex SearchIndex::from_store(const ShapeStore& store,
         e.sphere_path = m.sphere_path;
         e.parts = sphere_parts(m, include_body);
         for (const NamedArray& a : m.arrays)
+        {
             if (a.name == kD2ArrayName)
                 e.d2.assign(a.values.begin(), a.values.end());
+            else if (a.name == kMuArrayName)
+                e.mu.assign(a.values.begin(), a.values.end());
+        }
         entries.push_back(std::move(e));
     }
     index.add(std::move(entries));
@@ -480,7 +617,7 @@ SearchResult SearchIndex::rank(const SearchEntry& query, const Prepared& q,
 
     const RotationSearch rot = options.rotation;
     if (options.prefilter > 0 && candidates.size() > options.prefilter &&
-        options.strategy != Strategy::D2)
+        uses_rotation_search(options.strategy))
     {
         // the nearest by harmonic band energies, in index order
         const std::size_t c = channel_index(Channel::Relation);
@@ -506,7 +643,7 @@ SearchResult SearchIndex::rank(const SearchEntry& query, const Prepared& q,
     }
 
     if (rot == RotationSearch::Table && options.accurate_rerank > 0 &&
-        options.strategy != Strategy::D2)
+        uses_rotation_search(options.strategy))
     {
         // the table ranking's best M, ranked again by the accurate search
         SearchOptions table = options;
@@ -547,9 +684,10 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
     const Mirroring mir = options.mirroring;
     // the query's descriptors, built before the parallel scoring reads them
     LazyDescriptors qd = s.descriptors(query);
-    for (const Channel c : kChannels)
-        (void)qd.get(
-            c, rot == RotationSearch::Table ? Spread::Graph : Spread::Exact);
+    if (uses_rotation_search(options.strategy))
+        for (const Channel c : kChannels)
+            (void)qd.get(c, rot == RotationSearch::Table ? Spread::Graph
+                                                         : Spread::Exact);
     // The overlap bound of the relation channel, which the seed
     // strategies search over every candidate, when there are enough
     // candidates to repay building it. Choice: not for the combined
@@ -594,8 +732,17 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
         if (query.d2.empty() || s.entries[i].d2.empty())
             throw InputError("model '" + s.entries[i].path +
                              "' or the query has no D2 histogram");
-        return d2_score(query.d2, s.entries[i].d2);
+        return pdf_similarity(query.d2, s.entries[i].d2);
     };
+    const auto mu_of = [&](std::size_t i) {
+        if (query.mu.empty() || s.entries[i].mu.empty())
+            throw InputError(
+                "model '" + s.entries[i].path +
+                "' or the query has no mu distribution (a database indexed "
+                "before it existed: run salient index again)");
+        return pdf_similarity(query.mu, s.entries[i].mu);
+    };
+    const FusionWeights fused = fusion_weights(options);
     // The mean of the four channels; with a floor, each channel's search
     // gets the floor that the mean still needs of it given the exact
     // scores before it and the bounds of the ones after (minus a margin of
@@ -714,26 +861,50 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
                 [&](std::size_t i, double) { return d2_of(i); }, ignored);
             break;
         }
+        case Strategy::Mu:
+        case Strategy::D2Mu:
+        {
+            const auto global = [&](std::size_t i) {
+                return options.strategy == Strategy::Mu
+                           ? mu_of(i)
+                           : fused.d2 * d2_of(i) + fused.mu * mu_of(i);
+            };
+            std::size_t ignored = 0;
+            out.matches = best_k(
+                candidates, top, false, global,
+                [&](std::size_t i, double) { return global(i); }, ignored);
+            break;
+        }
         case Strategy::CombinedD2:
+        case Strategy::CombinedD2Mu:
+        {
+            // score = wc Combined + g, g the weighted distributions
+            const bool with_mu = options.strategy == Strategy::CombinedD2Mu;
+            const double wc = with_mu ? fused.combined : 1.0 - w;
+            const auto global = [&](std::size_t i) {
+                return with_mu ? fused.d2 * d2_of(i) + fused.mu * mu_of(i)
+                               : w * d2_of(i);
+            };
             out.matches = best_k(
                 candidates, top, options.use_bounds,
                 [&](std::size_t i) {
-                    return (1.0 - w) * combined_bound(i) + w * d2_of(i);
+                    return wc * combined_bound(i) + global(i);
                 },
                 [&](std::size_t i, double floor) {
-                    const double d2 = d2_of(i);
-                    // the combined term needs at least (floor - w d2) /
-                    // (1 - w), less a margin against rounding
+                    const double g = global(i);
+                    // the combined term needs at least (floor - g) / wc,
+                    // less a margin against rounding
                     double need = -std::numeric_limits<double>::infinity();
-                    if (std::isfinite(floor) && w < 1.0)
-                        need = (floor - w * d2) / (1.0 - w) - 1e-9;
+                    if (std::isfinite(floor) && wc > 0.0)
+                        need = (floor - g) / wc - 1e-9;
                     const double c = combined(i, need);
                     if (c < need)
                         return -1.0;
-                    return (1.0 - w) * c + w * d2;
+                    return wc * c + g;
                 },
                 out.exact_evaluations);
             break;
+        }
     }
     for (SearchMatch& m : out.matches)
         m.id = s.entries[m.index].id;

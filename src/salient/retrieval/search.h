@@ -31,8 +31,10 @@ namespace salient::retrieval {
 inline constexpr std::size_t kDefaultFineCount = 8;
 /// Results returned by default.
 inline constexpr std::size_t kDefaultTopCount = 10;
-/// Weight of D2 in Strategy::CombinedD2. Choice: equal weight to the
-/// salience and D2 terms, each in [0, 1]; measured in docs/retrieval.md.
+/// Weight of the global distributions in Strategy::CombinedD2 (D2) and
+/// Strategy::CombinedD2Mu (the mean of D2 and mu). Choice: equal weight to
+/// the salience and the distribution terms, each in [0, 1]; measured in
+/// docs/retrieval.md.
 inline constexpr double kDefaultD2Weight = 0.5;
 
 /// How a query ranks the database.
@@ -54,16 +56,28 @@ enum class Strategy : std::uint8_t
     /// Beyond the seed: (1 - w) Combined + w (1 - L1 / 2) with w the D2
     /// weight.
     CombinedD2,
+    /// Beyond the seed: the distribution of the geodesic integral mu
+    /// (mu_distribution.h), 1 - L1 / 2 of the PDFs.
+    Mu,
+    /// Beyond the seed: D2 and mu fused with weights that make their
+    /// dissimilarities commensurate (FusionWeights).
+    D2Mu,
+    /// Beyond the seed: Combined, D2 and mu fused likewise, the
+    /// distributions together weighing w, the D2 weight.
+    CombinedD2Mu,
 };
 
 /// The strategy's command-line name: relation, protrusion, boundary, size,
-/// combined, d2, combined-d2.
+/// combined, d2, combined-d2, mu, d2-mu, combined-d2-mu.
 [[nodiscard]] std::string_view to_string(Strategy strategy);
 /// The strategy with that command-line name, if any.
 [[nodiscard]] std::optional<Strategy> strategy_from_string(
     std::string_view name);
 /// Every strategy, in declaration order.
 [[nodiscard]] std::span<const Strategy> all_strategies();
+/// True for the strategies that search rotations (every one but D2, Mu
+/// and D2Mu, which compare global distributions only).
+[[nodiscard]] bool uses_rotation_search(Strategy strategy);
 
 /// Which rotation search evaluates Similarity (eq. 3.3).
 enum class RotationSearch : std::uint8_t
@@ -105,7 +119,7 @@ struct SearchOptions
     std::size_t top = kDefaultTopCount;  ///< results, >= 1
     /// m of §3.3.2, >= 1: coarse results the fine strategies re-rank.
     std::size_t refine = kDefaultFineCount;
-    /// Weight of D2 in CombinedD2, [0, 1].
+    /// Weight of D2 in CombinedD2, and of D2Mu in CombinedD2Mu, [0, 1].
     double d2_weight = kDefaultD2Weight;
     /// Skip candidates whose upper bound cannot reach the top (exact
     /// either way); false scores every model (for measuring the bound).
@@ -148,6 +162,36 @@ struct SearchOptions
     void validate() const;
 };
 
+/// Pairs of entries whose mean dissimilarity scales a descriptor in
+/// FusionWeights: every pair up to this many, else this many drawn with a
+/// fixed seed. D2 and mu cost little per pair.
+inline constexpr std::size_t kFusionDistributionPairs = 8192;
+/// The same for the Combined term, whose pairs are rotational searches.
+/// Choice: 256 pairs estimate a mean near 0.6 to about 0.01 on psb-dev, at
+/// about 0.1 s of CPU once per index and rotation search (docs/retrieval.md).
+inline constexpr std::size_t kFusionCombinedPairs = 256;
+
+/// The weights of the fused strategies (D2Mu, CombinedD2Mu), beyond the
+/// seed: their score is combined s_C + d2 s_D2 + mu s_mu, with s the
+/// terms' scores in [0, 1] and the weights summing to 1, so it is in
+/// [0, 1] too. Each term's dissimilarity 1 - s is divided by its mean m
+/// over pairs of the index's entries (kFusionDistributionPairs,
+/// kFusionCombinedPairs), so that a term whose values spread over a wide
+/// range does not drown one whose differences are small but telling:
+/// the weights are proportional to t / m, with t = 1 - w for Combined and
+/// w / 2 for D2 and for mu (w = SearchOptions::d2_weight; 1/2 each in
+/// D2Mu). The means need no labels; they change as entries are added.
+struct FusionWeights
+{
+    double combined = 0.0;
+    double d2 = 0.0;
+    double mu = 0.0;
+    /// The means m the weights came from (1 where no pair was available).
+    double combined_mean = 1.0;
+    double d2_mean = 1.0;
+    double mu_mean = 1.0;
+};
+
 /// One model the index can rank.
 struct SearchEntry
 {
@@ -158,6 +202,7 @@ struct SearchEntry
     std::string sphere_path{};
     std::vector<SpherePart> parts{};  ///< descriptor input
     std::vector<double> d2{};         ///< D2 PDF, empty if unknown
+    std::vector<double> mu{};         ///< mu PDF, empty if unknown
 };
 
 /// One ranked result.
@@ -166,7 +211,7 @@ struct SearchMatch
     std::size_t index = 0;  ///< into SearchIndex::entries()
     std::int64_t id = 0;
     /// The strategy's score, higher is better: a normalised similarity in
-    /// [0, 1] (SimilarityResult::normalized()), 1 - L1/2 for D2.
+    /// [0, 1] (SimilarityResult::normalized()), 1 - L1/2 for D2 and mu.
     double score = 0.0;
     /// The relation (coarse) score that admitted it to the fine stage;
     /// equal to `score` for single-stage strategies.
@@ -247,6 +292,14 @@ public:
     /// query() for the entry at `index`, leaving it out of the ranking.
     [[nodiscard]] SearchResult query_entry(std::size_t index,
                                            const SearchOptions& options) const;
+
+    /// The weights a query with these options fuses its terms with (all 0
+    /// for the strategies that fuse nothing). The first call for a rotation
+    /// search and mirroring estimates the Combined term's mean by
+    /// kFusionCombinedPairs searches (with kSearchAccurateBudget for the
+    /// accurate search), kept until the next add().
+    [[nodiscard]] FusionWeights fusion_weights(
+        const SearchOptions& options) const;
 
     /// Similarity of two entries for one channel and rotation search.
     [[nodiscard]] SimilarityResult similarity(std::size_t a, std::size_t b,

@@ -20,7 +20,8 @@ SearchOptions QueryParameters::search_options() const
     if (!s)
         throw InvalidOptions("unknown strategy '" + strategy +
                              "' (relation, protrusion, boundary, size, "
-                             "combined, d2, combined-d2)");
+                             "combined, d2, combined-d2, mu, d2-mu, "
+                             "combined-d2-mu)");
     o.strategy = *s;
     if (rotation == "table" || rotation == "hybrid")
         o.rotation = RotationSearch::Table;
@@ -84,6 +85,7 @@ QueryOutcome query_by_mesh(const SearchIndex& index,
     q.path = name;
     q.parts = d.parts;
     q.d2 = d.d2.pdf;
+    q.mu = d.mu.pdf;
     QueryOutcome out;
     out.result = index.query(q, options);
     out.query = {{"path", name}, {"parts", d.parts.size()}};

@@ -28,8 +28,8 @@ inline constexpr std::string_view kQuerySchema = "salient.query/1";
 /// A query's parameters as text, the way a user gives them.
 struct QueryParameters
 {
-    /// relation, protrusion, boundary, size, combined, d2 or combined-d2
-    /// (retrieval::to_string(Strategy)).
+    /// relation, protrusion, boundary, size, combined, d2, combined-d2, mu,
+    /// d2-mu or combined-d2-mu (retrieval::to_string(Strategy)).
     std::string strategy = "combined";
     /// Rotation search of eq. (3.3): "table" (the seed's correspondence
     /// tables, eq. 3.4), "accurate", or "hybrid" (the tables, then the
@@ -44,7 +44,7 @@ struct QueryParameters
     std::size_t top = retrieval::kDefaultTopCount;
     /// m of §3.3.2, >= 1: coarse results the fine strategies re-rank.
     std::size_t refine = retrieval::kDefaultFineCount;
-    /// Weight of D2 in combined-d2, [0, 1].
+    /// Weight of D2 in combined-d2 (of d2-mu in combined-d2-mu), [0, 1].
     double d2_weight = retrieval::kDefaultD2Weight;
 
     /// The search options these parameters name, validated.
