@@ -110,7 +110,7 @@ struct QueryArgs
     std::string mesh;
     std::int64_t id = 0;
     std::string db;
-    std::string strategy = "combined";
+    std::string strategy = "combined-d2-mu";
     std::string rotation = "table";
     std::size_t rerank = kDefaultAccurateRerank;
     std::size_t top = kDefaultTopCount;

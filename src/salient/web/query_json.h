@@ -29,8 +29,10 @@ inline constexpr std::string_view kQuerySchema = "salient.query/1";
 struct QueryParameters
 {
     /// relation, protrusion, boundary, size, combined, d2, combined-d2, mu,
-    /// d2-mu or combined-d2-mu (retrieval::to_string(Strategy)).
-    std::string strategy = "combined";
+    /// d2-mu or combined-d2-mu (retrieval::to_string(Strategy)). Choice:
+    /// combined-d2-mu, the best ranking measured on psb-dev and within the
+    /// latency target with the tables (docs/retrieval.md).
+    std::string strategy = "combined-d2-mu";
     /// Rotation search of eq. (3.3): "table" (the seed's correspondence
     /// tables, eq. 3.4), "accurate", or "hybrid" (the tables, then the
     /// best `rerank` ranked again by the accurate search:
