@@ -110,7 +110,7 @@ struct QueryArgs
     std::string mesh;
     std::int64_t id = 0;
     std::string db;
-    std::string strategy = "combined-d2-mu";
+    std::string strategy = "combined-d2-mu-ratio";
     std::string rotation = "table";
     std::size_t rerank = kDefaultAccurateRerank;
     std::size_t top = kDefaultTopCount;
@@ -197,7 +197,8 @@ struct EvalArgs
     std::string labels;
     std::string strategies =
         "relation,protrusion,boundary,size,combined,d2,"
-        "combined-d2,mu,d2-mu,combined-d2-mu";
+        "combined-d2,mu,d2-mu,combined-d2-mu,ratio,d2-mu-ratio,"
+        "combined-d2-mu-ratio";
     std::string rotation = "table";
     std::size_t rerank = kDefaultAccurateRerank;
     std::size_t refine = kDefaultFineCount;
@@ -401,7 +402,8 @@ Runner add_query_command(CLI::App& root)
     cmd->add_option("--db", a->db, "Database file")->required();
     cmd->add_option("--strategy", a->strategy,
                     "relation, protrusion, boundary, size, combined, d2, "
-                    "combined-d2, mu, d2-mu or combined-d2-mu")
+                    "combined-d2, mu, d2-mu, combined-d2-mu, ratio, "
+                    "d2-mu-ratio or combined-d2-mu-ratio")
         ->capture_default_str();
     cmd->add_option("--rotation", a->rotation,
                     "Rotation search: table (the seed's), accurate, or "
@@ -416,8 +418,8 @@ Runner add_query_command(CLI::App& root)
                     "m: coarse results the fine strategies re-rank")
         ->capture_default_str();
     cmd->add_option("--d2-weight", a->d2_weight,
-                    "Weight of D2 in combined-d2 (of d2-mu in "
-                    "combined-d2-mu), [0, 1]")
+                    "Weight of D2 in combined-d2 (of the distributions in "
+                    "combined-d2-mu and combined-d2-mu-ratio), [0, 1]")
         ->capture_default_str();
     cmd->add_flag("--no-mirror", a->no_mirror, "Do not match mirror images");
     cmd->add_flag("--json", a->json,
@@ -455,7 +457,8 @@ Runner add_eval_retrieval_command(CLI::App& eval)
     cmd->add_option("--refine", a->refine, "m of the fine strategies")
         ->capture_default_str();
     cmd->add_option("--d2-weight", a->d2_weight,
-                    "Weight of D2 in combined-d2 (of d2-mu in combined-d2-mu)")
+                    "Weight of D2 in combined-d2 (of the distributions in "
+                    "combined-d2-mu and combined-d2-mu-ratio)")
         ->capture_default_str();
     cmd->add_flag("--no-mirror", a->no_mirror, "Do not match mirror images");
     cmd->add_option("--csv", a->csv, "Write per-class scores as CSV");

@@ -88,6 +88,7 @@ salient_add_test(retrieval
     retrieval/overlap_bound_test.cpp
     retrieval/d2_test.cpp
     retrieval/mu_distribution_test.cpp
+    retrieval/ratio_distribution_test.cpp
     retrieval/store_test.cpp
     retrieval/evaluation_test.cpp
     retrieval/indexer_test.cpp

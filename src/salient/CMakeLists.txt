@@ -89,6 +89,7 @@ salient_add_module(NAME retrieval
     retrieval/overlap_bound.cpp
     retrieval/d2.cpp
     retrieval/mu_distribution.cpp
+    retrieval/ratio_distribution.cpp
     retrieval/store.cpp
     retrieval/evaluation.cpp
     retrieval/indexer.cpp

@@ -97,8 +97,8 @@ void index_query_and_evaluate(const std::string& rotation)
     EXPECT_NE(r.out.find("Four"), std::string::npos) << r.out;
     // the fused strategy: the 4-limb star first, its score in [0, 1]
     r = run_salient({"query", (dir / "query.off").string(), "--db", db,
-                     "--strategy", "combined-d2-mu", "--rotation", rotation,
-                     "--top", "2", "--json"});
+                     "--strategy", "combined-d2-mu-ratio", "--rotation",
+                     rotation, "--top", "2", "--json"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json fused = json::parse(r.out);
     ASSERT_EQ(fused["results"].size(), 2U);
@@ -243,7 +243,7 @@ TEST(RetrievalCli, AKilledIndexRunResumesWithWholeModels)
         for (const retrieval::ModelRecord& m : r.load_all())
         {
             EXPECT_FALSE(m.parts.empty()) << m.path;
-            EXPECT_EQ(m.arrays.size(), 6U) << m.path;
+            EXPECT_EQ(m.arrays.size(), 7U) << m.path;
         }
     }
     const ProgramResult r = run_salient({"index", (dir / "meshes").string(),

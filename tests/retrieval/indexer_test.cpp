@@ -56,8 +56,8 @@ TEST(DescribeMesh, StarPartsLandOnTheSphereWithTheirSalience)
     }
     EXPECT_EQ(bodies, 1U);
     EXPECT_EQ(d.parts.size(), 4U);
-    // one descriptor per channel plus D2 and mu, sorted by name
-    ASSERT_EQ(r.arrays.size(), kChannelCount + 2);
+    // one descriptor per channel plus D2, mu and ratio, sorted by name
+    ASSERT_EQ(r.arrays.size(), kChannelCount + 3);
     for (std::size_t i = 1; i < r.arrays.size(); ++i)
         EXPECT_LT(r.arrays[i - 1].name, r.arrays[i].name);
     for (const NamedArray& a : r.arrays)
@@ -74,6 +74,14 @@ TEST(DescribeMesh, StarPartsLandOnTheSphereWithTheirSalience)
             EXPECT_NEAR(sum, 1.0, 1e-5);
             EXPECT_EQ(d.mu.pdf.size(), kDefaultMuBins);
             EXPECT_GT(d.mu.mean, 0.0);
+        }
+        else if (a.name == kRatioArrayName)
+        {
+            ASSERT_EQ(a.values.size(), kDefaultRatioBins);
+            double sum = 0.0;
+            for (const float v : a.values)
+                sum += v;
+            EXPECT_NEAR(sum, 1.0, 1e-5);
         }
         else
             EXPECT_EQ(a.values.size(), 20U * 8U * 8U) << a.name;

@@ -73,7 +73,9 @@ SearchEntry configuration(int k, const Eigen::Matrix3d& R, std::int64_t id,
     e.d2[static_cast<std::size_t>(k) % 8] += 0.1;
     e.mu = std::vector<double>(8, 1.0 / 8.0);
     e.mu[static_cast<std::size_t>(k + 3) % 8] += 0.3;
-    for (std::vector<double>* h : {&e.d2, &e.mu})
+    e.ratio = std::vector<double>(8, 1.0 / 8.0);
+    e.ratio[static_cast<std::size_t>(k + 5) % 8] += 0.2;
+    for (std::vector<double>* h : {&e.d2, &e.mu, &e.ratio})
     {
         double sum = 0.0;
         for (const double v : *h)
@@ -100,7 +102,9 @@ SearchEntry random_entry(Xoshiro256StarStar& rng, std::int64_t id)
     Xoshiro256StarStar own(0x3c00 + static_cast<std::uint64_t>(id));
     e.mu = std::vector<double>(4, 0.1);
     e.mu[own.next() % 4] += 0.6 * own.next_double();
-    for (std::vector<double>* h : {&e.d2, &e.mu})
+    e.ratio = std::vector<double>(4, 0.2);
+    e.ratio[own.next() % 4] += 0.4 * own.next_double();
+    for (std::vector<double>* h : {&e.d2, &e.mu, &e.ratio})
     {
         double sum = 0.0;
         for (const double v : *h)
@@ -170,7 +174,8 @@ TEST(SearchIndex, FloorsAndBoundsKeepTheExactTopKOfTableSearches)
     for (const std::size_t overlap : {std::size_t{0}, SIZE_MAX})
         for (const Strategy s :
              {Strategy::Relation, Strategy::Protrusion, Strategy::Combined,
-              Strategy::CombinedD2, Strategy::CombinedD2Mu})
+              Strategy::CombinedD2, Strategy::CombinedD2Mu,
+              Strategy::CombinedD2MuRatio})
         {
             SearchOptions with;
             with.strategy = s;
@@ -327,8 +332,9 @@ TEST_F(SearchIndexSlow, BoundsNeverChangeTheTopK)
 {
     for (const RotationSearch rot :
          {RotationSearch::Table, RotationSearch::Accurate})
-        for (const Strategy s : {Strategy::Relation, Strategy::Combined,
-                                 Strategy::CombinedD2, Strategy::CombinedD2Mu})
+        for (const Strategy s :
+             {Strategy::Relation, Strategy::Combined, Strategy::CombinedD2,
+              Strategy::CombinedD2Mu, Strategy::CombinedD2MuRatio})
         {
             SearchOptions with;
             with.strategy = s;
@@ -561,6 +567,46 @@ TEST(SearchIndex, FusedStrategiesWeighTermsByTheirMeanDissimilarity)
                         g.mu * score(entries[5].mu, e.mu),
                     1e-9);
     }
+    EXPECT_EQ(g.ratio, 0.0);
+
+    // with the ratio distribution: a third of the distributions' share each
+    double ratio_mean = 0.0;
+    for (std::size_t i = 0; i < entries.size(); ++i)
+        for (std::size_t j = i + 1; j < entries.size(); ++j)
+            ratio_mean += 1.0 - score(entries[i].ratio, entries[j].ratio);
+    ratio_mean /= pairs;
+    o.strategy = Strategy::CombinedD2MuRatio;
+    const FusionWeights h = index.fusion_weights(o);
+    EXPECT_NEAR(h.ratio_mean, ratio_mean, 1e-12);
+    EXPECT_NEAR(h.combined_mean, g.combined_mean, 1e-15);
+    const double vc = 0.5 / combined_mean;
+    const double vd = (0.5 / 3.0) / d2_mean;
+    const double vm = (0.5 / 3.0) / mu_mean;
+    const double vr = (0.5 / 3.0) / ratio_mean;
+    EXPECT_NEAR(h.ratio, vr / (vc + vd + vm + vr), 1e-9);
+    EXPECT_NEAR(h.combined + h.d2 + h.mu + h.ratio, 1.0, 1e-12);
+    const SearchResult with_ratio = index.query_entry(5, o);
+    for (const SearchMatch& m : with_ratio.matches)
+    {
+        const auto it = std::find_if(
+            all.matches.begin(), all.matches.end(),
+            [&](const SearchMatch& x) { return x.index == m.index; });
+        ASSERT_NE(it, all.matches.end());
+        const SearchEntry& e = entries[m.index];
+        EXPECT_NEAR(m.score,
+                    h.combined * it->score + h.d2 * score(entries[5].d2, e.d2) +
+                        h.mu * score(entries[5].mu, e.mu) +
+                        h.ratio * score(entries[5].ratio, e.ratio),
+                    1e-9);
+    }
+    o.strategy = Strategy::D2MuRatio;
+    const FusionWeights three = index.fusion_weights(o);
+    EXPECT_EQ(three.combined, 0.0);
+    EXPECT_NEAR(
+        three.ratio,
+        (1.0 / ratio_mean) / (1.0 / d2_mean + 1.0 / mu_mean + 1.0 / ratio_mean),
+        1e-12);
+
     // weights are 0 where nothing is fused
     o.strategy = Strategy::CombinedD2;
     EXPECT_EQ(index.fusion_weights(o).d2, 0.0);
@@ -582,6 +628,17 @@ TEST(SearchIndex, FusedStrategiesWeighTermsByTheirMeanDissimilarity)
                   std::string::npos)
             << e.what();
     }
+    // d2-mu reads no ratio distribution; d2-mu-ratio needs one
+    SearchEntry no_ratio = entries[1];
+    no_ratio.ratio.clear();
+    SearchIndex two({.frequency = 3});
+    two.add(entries[2]);
+    two.add(no_ratio);
+    SearchOptions d2mu;
+    d2mu.strategy = Strategy::D2Mu;
+    EXPECT_EQ(two.query_entry(0, d2mu).matches.size(), 1U);
+    d2mu.strategy = Strategy::D2MuRatio;
+    EXPECT_THROW((void)two.query_entry(0, d2mu), InputError);
 }
 
 TEST(SearchOptions, ValidatesAndNamesStrategies)
@@ -619,6 +676,7 @@ TEST(SearchSlow, StarsRetrieveTheirRotatedScaledAndRetriangulatedCopies)
         e.parts = desc.parts;
         e.d2 = desc.d2.pdf;
         e.mu = desc.mu.pdf;
+        e.ratio = desc.ratio.pdf;
         index.add(std::move(e));
     }
     Xoshiro256StarStar rng(3);
@@ -627,7 +685,8 @@ TEST(SearchSlow, StarsRetrieveTheirRotatedScaledAndRetriangulatedCopies)
     // above the 3-limb one for the 3-limb query, a known weakness.
     SearchOptions o;
     o.top = 5;
-    for (const Strategy s : {Strategy::CombinedD2, Strategy::CombinedD2Mu})
+    for (const Strategy s : {Strategy::CombinedD2, Strategy::CombinedD2Mu,
+                             Strategy::CombinedD2MuRatio})
         for (const int k : {3, 4, 5})
         {
             o.strategy = s;
@@ -641,6 +700,7 @@ TEST(SearchSlow, StarsRetrieveTheirRotatedScaledAndRetriangulatedCopies)
             q.parts = desc.parts;
             q.d2 = desc.d2.pdf;
             q.mu = desc.mu.pdf;
+            q.ratio = desc.ratio.pdf;
             const SearchResult r = index.query(q, o);
             ASSERT_FALSE(r.matches.empty());
             EXPECT_EQ(index.entries()[r.matches[0].index].label,

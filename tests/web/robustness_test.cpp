@@ -85,6 +85,7 @@ TEST(WebRobustness, RandomQueriesGetWellFormedAnswers)
                                              "d2",
                                              "combined-d2",
                                              "combined-d2-mu",
+                                             "combined-d2-mu-ratio",
                                              "accurate",
                                              "table",
                                              "1e3",

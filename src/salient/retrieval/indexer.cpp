@@ -70,6 +70,7 @@ void DescribeOptions::validate() const
     spread.validate();
     d2.validate();
     mu.validate();
+    ratio.validate();
 }
 
 std::string settings_fingerprint(const DescribeOptions& o)
@@ -97,6 +98,7 @@ std::string settings_fingerprint(const DescribeOptions& o)
          "," + number(o.d2.range) + "," + std::to_string(o.d2.seed) + "," +
          std::to_string(static_cast<int>(o.d2.normalization));
     s += ";mu=" + std::to_string(o.mu.bins) + "," + number(o.mu.range);
+    s += ";ratio=" + std::to_string(o.ratio.bins) + "," + number(o.ratio.range);
     return s;
 }
 
@@ -255,14 +257,25 @@ ShapeDescription describe_mesh(const mesh::TriangleMesh& mesh,
         d2.values.push_back(static_cast<float>(v));
     rec.arrays.push_back(std::move(d2));
 
-    // beyond the seed: the distribution of the decomposition's mu
+    // beyond the seed: the distributions of the decomposition's mu and of
+    // the geodesic / Euclidean ratios from its base faces
+    const auto t_distributions = Clock::now();
     out.mu =
         compute_mu_distribution(dec.protrusion.mu, dual.areas(), options.mu);
-    NamedArray mu{std::string(kMuArrayName), {}};
-    mu.values.reserve(out.mu.pdf.size());
-    for (const double v : out.mu.pdf)
-        mu.values.push_back(static_cast<float>(v));
-    rec.arrays.push_back(std::move(mu));
+    out.ratio =
+        compute_ratio_distribution(dual, dec.protrusion.base_faces,
+                                   dec.protrusion.patch_areas, options.ratio);
+    out.distribution_seconds = seconds_since(t_distributions);
+    const auto add_pdf = [&](std::string_view name,
+                             const std::vector<double>& pdf) {
+        NamedArray a{std::string(name), {}};
+        a.values.reserve(pdf.size());
+        for (const double v : pdf)
+            a.values.push_back(static_cast<float>(v));
+        rec.arrays.push_back(std::move(a));
+    };
+    add_pdf(kMuArrayName, out.mu.pdf);
+    add_pdf(kRatioArrayName, out.ratio.pdf);
     std::sort(rec.arrays.begin(), rec.arrays.end(),
               [](const NamedArray& a, const NamedArray& b) {
                   return a.name < b.name;

@@ -24,6 +24,7 @@
 #include "salient/retrieval/d2.h"
 #include "salient/retrieval/descriptors.h"
 #include "salient/retrieval/mu_distribution.h"
+#include "salient/retrieval/ratio_distribution.h"
 #include "salient/retrieval/sphere_map.h"
 #include "salient/retrieval/store.h"
 
@@ -32,13 +33,15 @@ namespace salient::retrieval {
 /// Version of what describe_mesh() computes. Part of the settings
 /// fingerprint, so a database indexed by an older pipeline is re-indexed
 /// rather than mixed with new descriptions. Version 2 added the mu
-/// distribution (kMuArrayName).
-inline constexpr int kDescriptionVersion = 2;
+/// distribution (kMuArrayName), 3 the ratio distribution (kRatioArrayName).
+inline constexpr int kDescriptionVersion = 3;
 
 /// Names of the arrays describe_mesh() stores (ModelRecord::arrays).
 inline constexpr std::string_view kD2ArrayName = "d2.pdf";
 /// The distribution of the geodesic integral mu (mu_distribution.h).
 inline constexpr std::string_view kMuArrayName = "mu.pdf";
+/// The distribution of geodesic / Euclidean ratios (ratio_distribution.h).
+inline constexpr std::string_view kRatioArrayName = "ratio.pdf";
 /// "descriptor.<channel>" holds the eq. (3.1) values of one channel (graph
 /// spread, the seed's), one float per facet.
 [[nodiscard]] std::string descriptor_array_name(Channel channel);
@@ -52,6 +55,9 @@ struct DescribeOptions
     D2Options d2{};
     /// The mu distribution, from the decomposition's own mu.
     MuDistributionOptions mu{};
+    /// The ratio distribution, from the base faces of the decomposition's
+    /// eq. (2.2).
+    RatioDistributionOptions ratio{};
     /// Where a part sits on the sphere (§3.2.3 offers both).
     PartAnchor anchor = PartAnchor::Representative;
     /// Include the main body of each component as a part. Choice: yes; the
@@ -64,7 +70,8 @@ struct DescribeOptions
 };
 
 /// A short text identifying the settings that change a description
-/// (kDescriptionVersion, spread, sphere, D2, mu and anchor options, and the
+/// (kDescriptionVersion, spread, sphere, D2, mu, ratio and anchor options,
+/// and the
 /// decomposition's defaults-or-faithful choice); the store keeps it as
 /// metadata "settings" and models indexed with other settings are redone.
 [[nodiscard]] std::string settings_fingerprint(const DescribeOptions& options);
@@ -92,6 +99,8 @@ struct ShapeDescription
     std::vector<SpherePart> parts{};
     D2Histogram d2{};
     MuDistribution mu{};
+    RatioDistribution ratio{};
+    double distribution_seconds = 0.0;  ///< mu and ratio distributions
     SphereMapStats sphere{};
     decompose::DecompositionTimings decomposition_timings{};
     double sphere_seconds = 0.0;

@@ -24,11 +24,19 @@
 namespace salient::retrieval {
 namespace {
 
-constexpr std::array<Strategy, 10> kStrategies = {
-    Strategy::Relation,     Strategy::Protrusion, Strategy::BoundaryStrength,
-    Strategy::RelativeSize, Strategy::Combined,   Strategy::D2,
-    Strategy::CombinedD2,   Strategy::Mu,         Strategy::D2Mu,
-    Strategy::CombinedD2Mu};
+constexpr std::array<Strategy, 13> kStrategies = {Strategy::Relation,
+                                                  Strategy::Protrusion,
+                                                  Strategy::BoundaryStrength,
+                                                  Strategy::RelativeSize,
+                                                  Strategy::Combined,
+                                                  Strategy::D2,
+                                                  Strategy::CombinedD2,
+                                                  Strategy::Mu,
+                                                  Strategy::D2Mu,
+                                                  Strategy::CombinedD2Mu,
+                                                  Strategy::Ratio,
+                                                  Strategy::D2MuRatio,
+                                                  Strategy::CombinedD2MuRatio};
 
 // Exact evaluations are run in batches of this many candidates (in bound
 // order) between two checks of the stopping rule: enough to keep both
@@ -105,13 +113,20 @@ std::string_view to_string(Strategy s)
             return "d2-mu";
         case Strategy::CombinedD2Mu:
             return "combined-d2-mu";
+        case Strategy::Ratio:
+            return "ratio";
+        case Strategy::D2MuRatio:
+            return "d2-mu-ratio";
+        case Strategy::CombinedD2MuRatio:
+            return "combined-d2-mu-ratio";
     }
     return "unknown";
 }
 
 bool uses_rotation_search(Strategy s)
 {
-    return s != Strategy::D2 && s != Strategy::Mu && s != Strategy::D2Mu;
+    return s != Strategy::D2 && s != Strategy::Mu && s != Strategy::D2Mu &&
+           s != Strategy::Ratio && s != Strategy::D2MuRatio;
 }
 
 std::optional<Strategy> strategy_from_string(std::string_view name)
@@ -224,6 +239,7 @@ struct SearchIndex::Impl
         tbb::collaborative_once_flag distributions_once;
         double d2 = 1.0;
         double mu = 1.0;
+        double ratio = 1.0;
         std::array<tbb::collaborative_once_flag, 4> combined_once;
         std::array<double, 4> combined{1.0, 1.0, 1.0, 1.0};
     };
@@ -406,41 +422,57 @@ FusionWeights SearchIndex::fusion_weights(const SearchOptions& options) const
 {
     const Impl& s = *impl_;
     FusionWeights f;
+    // the terms' shares t before the division by their means
     double tc = 0.0;
-    if (options.strategy == Strategy::CombinedD2Mu)
-        tc = 1.0 - options.d2_weight;
-    else if (options.strategy != Strategy::D2Mu)
-        return f;
-    const double tg =
-        options.strategy == Strategy::D2Mu ? 0.5 : 0.5 * options.d2_weight;
+    double tg = 0.0;
+    bool with_ratio = false;
+    switch (options.strategy)
+    {
+        case Strategy::D2Mu:
+            tg = 1.0 / 2.0;
+            break;
+        case Strategy::D2MuRatio:
+            tg = 1.0 / 3.0;
+            with_ratio = true;
+            break;
+        case Strategy::CombinedD2Mu:
+            tc = 1.0 - options.d2_weight;
+            tg = options.d2_weight / 2.0;
+            break;
+        case Strategy::CombinedD2MuRatio:
+            tc = 1.0 - options.d2_weight;
+            tg = options.d2_weight / 3.0;
+            with_ratio = true;
+            break;
+        default:
+            return f;
+    }
     Impl::Means& means = *s.means;
     tbb::collaborative_call_once(means.distributions_once, [&] {
         const auto pairs =
             sample_pairs(s.entries.size(), kFusionDistributionPairs, kPairSeed);
-        double d2 = 0.0;
-        double mu = 0.0;
-        std::size_t n_d2 = 0;
-        std::size_t n_mu = 0;
-        for (const auto& [i, j] : pairs)
-        {
-            const SearchEntry& a = s.entries[i];
-            const SearchEntry& b = s.entries[j];
-            if (!a.d2.empty() && a.d2.size() == b.d2.size())
+        const auto mean_of = [&](std::vector<double> SearchEntry::*pdf) {
+            double sum = 0.0;
+            std::size_t count = 0;
+            for (const auto& [i, j] : pairs)
             {
-                d2 += 1.0 - pdf_similarity(a.d2, b.d2);
-                ++n_d2;
+                const std::vector<double>& a = s.entries[i].*pdf;
+                const std::vector<double>& b = s.entries[j].*pdf;
+                if (!a.empty() && a.size() == b.size())
+                {
+                    sum += 1.0 - pdf_similarity(a, b);
+                    ++count;
+                }
             }
-            if (!a.mu.empty() && a.mu.size() == b.mu.size())
-            {
-                mu += 1.0 - pdf_similarity(a.mu, b.mu);
-                ++n_mu;
-            }
-        }
-        means.d2 = mean_or_one(d2, n_d2);
-        means.mu = mean_or_one(mu, n_mu);
+            return mean_or_one(sum, count);
+        };
+        means.d2 = mean_of(&SearchEntry::d2);
+        means.mu = mean_of(&SearchEntry::mu);
+        means.ratio = mean_of(&SearchEntry::ratio);
     });
     f.d2_mean = means.d2;
     f.mu_mean = means.mu;
+    f.ratio_mean = means.ratio;
     if (tc > 0.0)
     {
         const std::size_t key =
@@ -473,10 +505,12 @@ FusionWeights SearchIndex::fusion_weights(const SearchOptions& options) const
     const double wc = tc / f.combined_mean;
     const double wd = tg / f.d2_mean;
     const double wm = tg / f.mu_mean;
-    const double total = wc + wd + wm;
+    const double wr = with_ratio ? tg / f.ratio_mean : 0.0;
+    const double total = wc + wd + wm + wr;
     f.combined = wc / total;
     f.d2 = wd / total;
     f.mu = wm / total;
+    f.ratio = wr / total;
     return f;
 }
 
@@ -502,6 +536,8 @@ SearchIndex SearchIndex::from_store(const ShapeStore& store,
                 e.d2.assign(a.values.begin(), a.values.end());
             else if (a.name == kMuArrayName)
                 e.mu.assign(a.values.begin(), a.values.end());
+            else if (a.name == kRatioArrayName)
+                e.ratio.assign(a.values.begin(), a.values.end());
         }
         entries.push_back(std::move(e));
     }
@@ -734,15 +770,32 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
                              "' or the query has no D2 histogram");
         return pdf_similarity(query.d2, s.entries[i].d2);
     };
-    const auto mu_of = [&](std::size_t i) {
-        if (query.mu.empty() || s.entries[i].mu.empty())
-            throw InputError(
-                "model '" + s.entries[i].path +
-                "' or the query has no mu distribution (a database indexed "
-                "before it existed: run salient index again)");
-        return pdf_similarity(query.mu, s.entries[i].mu);
+    // a distribution's score, or a clear error where one side lacks it
+    const auto distribution_of = [&](std::vector<double> SearchEntry::*pdf,
+                                     const char* what) {
+        return [&, pdf, what](std::size_t i) {
+            const std::vector<double>& a = query.*pdf;
+            const std::vector<double>& b = s.entries[i].*pdf;
+            if (a.empty() || b.empty())
+                throw InputError(
+                    "model '" + s.entries[i].path + "' or the query has no " +
+                    what +
+                    " distribution (a database indexed before it existed: run "
+                    "salient index again)");
+            return pdf_similarity(a, b);
+        };
     };
+    const auto mu_of = distribution_of(&SearchEntry::mu, "mu");
+    const auto ratio_of = distribution_of(&SearchEntry::ratio, "ratio");
     const FusionWeights fused = fusion_weights(options);
+    // the fused distributions' part of the score (terms of weight 0 are not
+    // read, so d2-mu needs no ratio distribution)
+    const auto distributions = [&](std::size_t i) {
+        double g = fused.d2 * d2_of(i) + fused.mu * mu_of(i);
+        if (fused.ratio > 0.0)
+            g += fused.ratio * ratio_of(i);
+        return g;
+    };
     // The mean of the four channels; with a floor, each channel's search
     // gets the floor that the mean still needs of it given the exact
     // scores before it and the bounds of the ones after (minus a margin of
@@ -862,12 +915,16 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
             break;
         }
         case Strategy::Mu:
+        case Strategy::Ratio:
         case Strategy::D2Mu:
+        case Strategy::D2MuRatio:
         {
             const auto global = [&](std::size_t i) {
-                return options.strategy == Strategy::Mu
-                           ? mu_of(i)
-                           : fused.d2 * d2_of(i) + fused.mu * mu_of(i);
+                if (options.strategy == Strategy::Mu)
+                    return mu_of(i);
+                if (options.strategy == Strategy::Ratio)
+                    return ratio_of(i);
+                return distributions(i);
             };
             std::size_t ignored = 0;
             out.matches = best_k(
@@ -877,13 +934,13 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
         }
         case Strategy::CombinedD2:
         case Strategy::CombinedD2Mu:
+        case Strategy::CombinedD2MuRatio:
         {
             // score = wc Combined + g, g the weighted distributions
-            const bool with_mu = options.strategy == Strategy::CombinedD2Mu;
-            const double wc = with_mu ? fused.combined : 1.0 - w;
+            const bool is_fused = options.strategy != Strategy::CombinedD2;
+            const double wc = is_fused ? fused.combined : 1.0 - w;
             const auto global = [&](std::size_t i) {
-                return with_mu ? fused.d2 * d2_of(i) + fused.mu * mu_of(i)
-                               : w * d2_of(i);
+                return is_fused ? distributions(i) : w * d2_of(i);
             };
             out.matches = best_k(
                 candidates, top, options.use_bounds,

@@ -65,18 +65,27 @@ enum class Strategy : std::uint8_t
     /// Beyond the seed: Combined, D2 and mu fused likewise, the
     /// distributions together weighing w, the D2 weight.
     CombinedD2Mu,
+    /// Beyond the seed: the distribution of geodesic / Euclidean distance
+    /// ratios (ratio_distribution.h), 1 - L1 / 2 of the PDFs.
+    Ratio,
+    /// Beyond the seed: D2, mu and ratio fused (FusionWeights).
+    D2MuRatio,
+    /// Beyond the seed: Combined, D2, mu and ratio fused, the three
+    /// distributions together weighing w, the D2 weight.
+    CombinedD2MuRatio,
 };
 
 /// The strategy's command-line name: relation, protrusion, boundary, size,
-/// combined, d2, combined-d2, mu, d2-mu, combined-d2-mu.
+/// combined, d2, combined-d2, mu, d2-mu, combined-d2-mu, ratio, d2-mu-ratio,
+/// combined-d2-mu-ratio.
 [[nodiscard]] std::string_view to_string(Strategy strategy);
 /// The strategy with that command-line name, if any.
 [[nodiscard]] std::optional<Strategy> strategy_from_string(
     std::string_view name);
 /// Every strategy, in declaration order.
 [[nodiscard]] std::span<const Strategy> all_strategies();
-/// True for the strategies that search rotations (every one but D2, Mu
-/// and D2Mu, which compare global distributions only).
+/// True for the strategies that search rotations (every one but D2, Mu,
+/// Ratio, D2Mu and D2MuRatio, which compare global distributions only).
 [[nodiscard]] bool uses_rotation_search(Strategy strategy);
 
 /// Which rotation search evaluates Similarity (eq. 3.3).
@@ -119,7 +128,8 @@ struct SearchOptions
     std::size_t top = kDefaultTopCount;  ///< results, >= 1
     /// m of §3.3.2, >= 1: coarse results the fine strategies re-rank.
     std::size_t refine = kDefaultFineCount;
-    /// Weight of D2 in CombinedD2, and of D2Mu in CombinedD2Mu, [0, 1].
+    /// Weight of D2 in CombinedD2, and of the distributions together in
+    /// CombinedD2Mu and CombinedD2MuRatio, [0, 1].
     double d2_weight = kDefaultD2Weight;
     /// Skip candidates whose upper bound cannot reach the top (exact
     /// either way); false scores every model (for measuring the bound).
@@ -171,25 +181,29 @@ inline constexpr std::size_t kFusionDistributionPairs = 8192;
 /// about 0.1 s of CPU once per index and rotation search (docs/retrieval.md).
 inline constexpr std::size_t kFusionCombinedPairs = 256;
 
-/// The weights of the fused strategies (D2Mu, CombinedD2Mu), beyond the
-/// seed: their score is combined s_C + d2 s_D2 + mu s_mu, with s the
+/// The weights of the fused strategies (D2Mu, CombinedD2Mu, D2MuRatio,
+/// CombinedD2MuRatio), beyond the seed: their score is combined s_C +
+/// d2 s_D2 + mu s_mu + ratio s_ratio, with s the
 /// terms' scores in [0, 1] and the weights summing to 1, so it is in
 /// [0, 1] too. Each term's dissimilarity 1 - s is divided by its mean m
 /// over pairs of the index's entries (kFusionDistributionPairs,
 /// kFusionCombinedPairs), so that a term whose values spread over a wide
 /// range does not drown one whose differences are small but telling:
 /// the weights are proportional to t / m, with t = 1 - w for Combined and
-/// w / 2 for D2 and for mu (w = SearchOptions::d2_weight; 1/2 each in
-/// D2Mu). The means need no labels; they change as entries are added.
+/// w / n for each of the n distributions (w = SearchOptions::d2_weight;
+/// 1 / n each without Combined). The means need no labels; they change as
+/// entries are added.
 struct FusionWeights
 {
     double combined = 0.0;
     double d2 = 0.0;
     double mu = 0.0;
+    double ratio = 0.0;
     /// The means m the weights came from (1 where no pair was available).
     double combined_mean = 1.0;
     double d2_mean = 1.0;
     double mu_mean = 1.0;
+    double ratio_mean = 1.0;
 };
 
 /// One model the index can rank.
@@ -203,6 +217,7 @@ struct SearchEntry
     std::vector<SpherePart> parts{};  ///< descriptor input
     std::vector<double> d2{};         ///< D2 PDF, empty if unknown
     std::vector<double> mu{};         ///< mu PDF, empty if unknown
+    std::vector<double> ratio{};      ///< ratio PDF, empty if unknown
 };
 
 /// One ranked result.

@@ -21,7 +21,8 @@ SearchOptions QueryParameters::search_options() const
         throw InvalidOptions("unknown strategy '" + strategy +
                              "' (relation, protrusion, boundary, size, "
                              "combined, d2, combined-d2, mu, d2-mu, "
-                             "combined-d2-mu)");
+                             "combined-d2-mu, ratio, d2-mu-ratio, "
+                             "combined-d2-mu-ratio)");
     o.strategy = *s;
     if (rotation == "table" || rotation == "hybrid")
         o.rotation = RotationSearch::Table;
@@ -86,6 +87,7 @@ QueryOutcome query_by_mesh(const SearchIndex& index,
     q.parts = d.parts;
     q.d2 = d.d2.pdf;
     q.mu = d.mu.pdf;
+    q.ratio = d.ratio.pdf;
     QueryOutcome out;
     out.result = index.query(q, options);
     out.query = {{"path", name}, {"parts", d.parts.size()}};
