@@ -75,7 +75,7 @@ target_include_directories(sphere_map_bench PRIVATE ${PROJECT_SOURCE_DIR})
 salient_set_warnings(sphere_map_bench)
 
 add_executable(descriptor_bench descriptor_bench.cpp)
-target_link_libraries(descriptor_bench PRIVATE salient::retrieval salient::mesh salient::shapes benchmark::benchmark)
+target_link_libraries(descriptor_bench PRIVATE salient::retrieval salient::salience salient::mesh salient::shapes benchmark::benchmark)
 target_include_directories(descriptor_bench PRIVATE ${PROJECT_SOURCE_DIR})
 salient_set_warnings(descriptor_bench)
 

@@ -20,6 +20,10 @@
 //                  identical results
 //   --d2 DIR       D2 on every .off mesh of DIR: time, overflow beyond the
 //                  histogram range
+//   --distributions DIR
+//                  the mu and ratio distributions on every .off mesh of
+//                  DIR: time (against eq. 2.2's protrusion), the range of
+//                  mu / mean, the ratios' last bin
 #include <benchmark/benchmark.h>
 
 #include <time.h>
@@ -38,10 +42,15 @@
 #include <tbb/parallel_for.h>
 
 #include "bench/bench_support.h"
+#include "salient/mesh/dual_graph.h"
 #include "salient/mesh/io.h"
+#include "salient/mesh/topology.h"
 #include "salient/retrieval/d2.h"
 #include "salient/retrieval/descriptors.h"
+#include "salient/retrieval/mu_distribution.h"
+#include "salient/retrieval/ratio_distribution.h"
 #include "salient/retrieval/similarity.h"
+#include "salient/salience/protrusion.h"
 #include "salient/shapes/shapes.h"
 #include "salient/retrieval/synthetic.h"
 
@@ -817,7 +826,8 @@ void print_table_speed()
     }
 }
 
-void print_d2(const std::filesystem::path& dir)
+// The .off files of `dir`, sorted; empty (with a message) if none.
+std::vector<std::filesystem::path> off_files(const std::filesystem::path& dir)
 {
     std::vector<std::filesystem::path> files;
     for (const auto& e : std::filesystem::directory_iterator(dir))
@@ -831,6 +841,79 @@ void print_d2(const std::filesystem::path& dir)
     if (files.empty())
     {
         std::printf("no .off files in %s\n", dir.string().c_str());
+    }
+    return files;
+}
+
+void print_distributions(const std::filesystem::path& dir)
+{
+    const std::vector<std::filesystem::path> files = off_files(dir);
+    if (files.empty())
+    {
+        return;
+    }
+    std::vector<double> protrusion_s;
+    std::vector<double> mu_s;
+    std::vector<double> ratio_s;
+    std::vector<double> ratio_share;
+    std::vector<double> last_bin;
+    double lowest = 1e300;
+    double highest = 0.0;
+    std::printf(
+        "| faces | protrusion ms | mu ms | ratio ms "
+        "|\n|---:|---:|---:|---:|\n");
+    for (const auto& f : files)
+    {
+        const mesh::TriangleMesh m = mesh::read_mesh(f).mesh;
+        const mesh::DualGraph dual =
+            mesh::build_dual_graph(m, mesh::build_topology(m));
+        const auto t0 = bench::Clock::now();
+        const salience::ProtrusionResult p = salience::compute_protrusion(dual);
+        protrusion_s.push_back(bench::seconds_since(t0));
+        const auto t1 = bench::Clock::now();
+        const MuDistribution mu = compute_mu_distribution(p.mu, dual.areas());
+        mu_s.push_back(bench::seconds_since(t1));
+        const auto t2 = bench::Clock::now();
+        const RatioDistribution r =
+            compute_ratio_distribution(dual, p.base_faces, p.patch_areas);
+        ratio_s.push_back(bench::seconds_since(t2));
+        ratio_share.push_back(ratio_s.back() / protrusion_s.back());
+        last_bin.push_back(r.pdf.back());
+        const double width =
+            mu.options.range / static_cast<double>(mu.pdf.size());
+        for (std::size_t i = 0; i < mu.pdf.size(); ++i)
+        {
+            if (mu.pdf[i] > 0.0)
+            {
+                lowest = std::min(lowest, static_cast<double>(i) * width);
+                highest = std::max(highest, static_cast<double>(i + 1) * width);
+            }
+        }
+        if (m.face_count() >= 18'000 && m.face_count() <= 22'000)
+        {
+            std::printf("| %zu | %.1f | %.2f | %.1f |\n", m.face_count(),
+                        1e3 * protrusion_s.back(), 1e3 * mu_s.back(),
+                        1e3 * ratio_s.back());
+        }
+    }
+    std::printf(
+        "%zu meshes; median ms: protrusion %.1f, mu distribution %.2f, "
+        "ratio distribution %.1f (%.2f x protrusion; max %.1f ms)\n",
+        files.size(), 1e3 * bench::median(protrusion_s),
+        1e3 * bench::median(mu_s), 1e3 * bench::median(ratio_s),
+        bench::median(ratio_share),
+        1e3 * *std::max_element(ratio_s.begin(), ratio_s.end()));
+    std::printf("mu / mean spans [%.3f, %.3f] (bin edges)\n", lowest, highest);
+    std::printf("ratio last bin: median %.4f %%, max %.2f %%\n",
+                100.0 * bench::median(last_bin),
+                100.0 * *std::max_element(last_bin.begin(), last_bin.end()));
+}
+
+void print_d2(const std::filesystem::path& dir)
+{
+    const std::vector<std::filesystem::path> files = off_files(dir);
+    if (files.empty())
+    {
         return;
     }
     std::vector<double> times;
@@ -906,6 +989,11 @@ int main(int argc, char** argv)
         if (std::strcmp(argv[i], "--d2") == 0 && i + 1 < argc)
         {
             print_d2(argv[i + 1]);
+            return 0;
+        }
+        if (std::strcmp(argv[i], "--distributions") == 0 && i + 1 < argc)
+        {
+            print_distributions(argv[i + 1]);
             return 0;
         }
     }

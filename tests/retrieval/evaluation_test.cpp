@@ -166,6 +166,28 @@ TEST(PrecisionRecallSvg, DrawsOneLinePerCurveAndEscapesNames)
     EXPECT_NE(svg.find("relation &lt;coarse&gt; &amp; fine"),
               std::string::npos);
     EXPECT_EQ(svg, precision_recall_svg(curves, "psb-dev")) << "deterministic";
+    EXPECT_EQ(svg.find("stroke-dasharray"), std::string::npos);
+}
+
+TEST(PrecisionRecallSvg, CurvesPastTheTenColoursAreDashed)
+{
+    std::vector<PrecisionRecallCurve> curves(13);
+    for (std::size_t c = 0; c < curves.size(); ++c)
+    {
+        curves[c].name = std::to_string(c);
+        curves[c].precision.fill(0.05 * static_cast<double>(c));
+    }
+    const std::string svg = precision_recall_svg(curves, "many");
+    std::vector<bool> dashed;
+    for (std::size_t at = svg.find("<polyline"); at != std::string::npos;
+         at = svg.find("<polyline", at + 1))
+    {
+        const std::string line = svg.substr(at, svg.find('>', at) - at);
+        dashed.push_back(line.find("stroke-dasharray") != std::string::npos);
+    }
+    ASSERT_EQ(dashed.size(), 13U);
+    for (std::size_t c = 0; c < dashed.size(); ++c)
+        EXPECT_EQ(dashed[c], c >= 10) << "curve " << c;
 }
 
 }  // namespace

@@ -329,6 +329,8 @@ std::string precision_recall_svg(std::span<const PrecisionRecallCurve> curves,
     static constexpr std::array<const char*, 10> kColours = {
         "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
         "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+    // past ten curves the colours come round again, dashed
+    static constexpr std::array<const char*, 3> kDashes = {"", "7 3", "2 2"};
     const auto px = [&](double r) { return fixed(kLeft + r * kSize, 1); };
     const auto py = [&](double p) {
         return fixed(kTop + (1.0 - p) * kSize, 1);
@@ -372,6 +374,11 @@ std::string precision_recall_svg(std::span<const PrecisionRecallCurve> curves,
     for (std::size_t c = 0; c < curves.size(); ++c)
     {
         const std::string colour = kColours[c % kColours.size()];
+        const std::string dash =
+            c < kColours.size()
+                ? std::string()
+                : std::string(" stroke-dasharray=\"") +
+                      kDashes[(c / kColours.size()) % kDashes.size()] + "\"";
         std::string points;
         for (std::size_t l = 0; l < kRecallLevels; ++l)
         {
@@ -382,14 +389,14 @@ std::string precision_recall_svg(std::span<const PrecisionRecallCurve> curves,
         }
         s += "<polyline fill=\"none\" stroke=\"";
         s += colour;
-        s += "\" stroke-width=\"2\" points=\"";
+        s += "\" stroke-width=\"2\"" + dash + " points=\"";
         s += points;
         s += "\"/>\n";
         const double ly = kTop + 10.0 + 20.0 * static_cast<double>(c);
         s += "<line x1=\"" + fixed(kLeft + kSize + 20, 1) + "\" y1=\"" +
              fixed(ly, 1) + "\" x2=\"" + fixed(kLeft + kSize + 44, 1) +
              "\" y2=\"" + fixed(ly, 1) + "\" stroke=\"" + colour +
-             "\" stroke-width=\"2\"/>\n";
+             "\" stroke-width=\"2\"" + dash + "/>\n";
         s += "<text x=\"" + fixed(kLeft + kSize + 50, 1) + "\" y=\"" +
              fixed(ly, 1) + "\" dominant-baseline=\"middle\">" +
              xml_escape(curves[c].name) + "</text>\n";

@@ -22,9 +22,9 @@ namespace salient::retrieval {
 inline constexpr std::size_t kDefaultRatioBins = 64;
 /// Default upper end of the histogram (the lower end is 1: a dual-graph
 /// path between two centroids is never shorter than the segment joining
-/// them). Choice: a limb's detour seldom exceeds four times the straight
-/// line; anything beyond goes to the last bin (measured in
-/// docs/retrieval.md).
+/// them). Choice: on psb-dev the last bin (4 - 3/64 and beyond) holds a
+/// median 0.05 % of a mesh's weight, at most 10.7 % (curled tentacles);
+/// anything beyond goes to the last bin (docs/retrieval.md).
 inline constexpr double kDefaultRatioRange = 4.0;
 
 /// Options of compute_ratio_distribution().
