@@ -26,6 +26,7 @@ struct ServeArgs
     int port = web::kDefaultPort;
     std::size_t threads = web::kDefaultServerThreads;
     std::size_t max_upload_mb = web::kDefaultMaxUploadBytes >> 20;
+    std::size_t cached_uploads = web::kDefaultCachedUploads;
 };
 
 int run_serve(const ServeArgs& a)
@@ -35,6 +36,7 @@ int run_serve(const ServeArgs& a)
     opt.port = a.port;
     opt.threads = a.threads;
     opt.max_upload_bytes = a.max_upload_mb << 20;
+    opt.cached_uploads = a.cached_uploads;
     opt.validate();
 
     // SIGINT and SIGTERM are taken by one thread with sigtimedwait(). They are
@@ -118,6 +120,11 @@ Runner add_serve_command(CLI::App& root)
                     "Largest mesh upload, MiB")
         ->capture_default_str()
         ->check(CLI::Range(1, 4096));
+    cmd->add_option("--cached-uploads", a->cached_uploads,
+                    "Uploads kept in memory for their links "
+                    "(/?upload=KEY)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 1 << 20));
     return [cmd, a] { return cmd->parsed() ? run_serve(*a) : kExitUsage; };
 }
 

@@ -3,8 +3,9 @@
 // picks a query and a strategy, the thumbnail view lists the ranked models
 // left to right and top to bottom, and the model view shows one model,
 // turned by dragging, with its parts' salience. The state lives in the URL
-// (?id=&strategy=&top=&refine=&rotation=&mirror=&view=), so a result page
-// can be linked. Plain JavaScript, no build step.
+// (?id=&strategy=&top=&refine=&rotation=&mirror=&view=, or upload=&name=
+// for a query by an uploaded mesh, which the server keeps), so a result
+// page can be linked. Plain JavaScript, no build step.
 "use strict";
 
 const $ = (id) => document.getElementById(id);
@@ -13,7 +14,7 @@ const kDefaults = { strategy: "combined-d2-mu-ratio", top: "10", refine: "8", ro
 function readState() {
   const q = new URLSearchParams(window.location.search);
   const s = {};
-  for (const k of ["id", "strategy", "top", "refine", "rotation", "mirror", "view"]) {
+  for (const k of ["id", "upload", "name", "strategy", "top", "refine", "rotation", "mirror", "view"]) {
     const v = q.get(k);
     s[k] = v !== null && v !== "" ? v : kDefaults[k] || null;
   }
@@ -83,6 +84,7 @@ function fillForm(s) {
 function formState() {
   const s = readState();
   s.id = $("query-id").value || null;
+  if (s.id) { s.upload = null; s.name = null; }
   s.strategy = $("strategy").value;
   s.top = $("top").value;
   s.refine = $("refine").value;
@@ -158,12 +160,25 @@ async function runUpload(file, s) {
   setStatus("describing " + file.name + "…");
   const answer = await getJson("/api/query?name=" + encodeURIComponent(file.name) + "&" + queryString(s),
                                { method: "POST", body: file, headers: { "Content-Type": "application/octet-stream" } });
-  showResults(answer, "Ranked against the uploaded " + file.name + " (" + answer.query.parts + " parts, " + s.strategy + ")");
+  showResults(answer, uploadTitle(file.name, answer, s));
+  // the server keeps the upload: its key makes this page linkable
+  writeState({ ...s, id: null, view: null, upload: answer.query.upload, name: file.name });
+}
+
+function uploadTitle(name, answer, s) {
+  return "Ranked against the uploaded " + name + " (" + answer.query.parts + " parts, " + s.strategy + ")";
+}
+
+async function runUploadLink(s) {
+  setStatus("searching…");
+  const answer = await getJson("/api/query?upload=" + encodeURIComponent(s.upload) + "&" + queryString(s));
+  showResults(answer, uploadTitle(s.name || "mesh", answer, s));
 }
 
 // ------------------------------------------------------------ model view
 
-const view = { mesh: null, yaw: -0.6, pitch: 0.45, zoom: 1.0 };
+const kView = { yaw: -0.6, pitch: 0.45, zoom: 1.0, panX: 0, panY: 0 };
+const view = { mesh: null, ...kView };
 
 function fmt(x) { return Number(x).toFixed(3); }
 
@@ -222,7 +237,7 @@ function draw() {
   }
   order.sort((a, b) => depth[a] - depth[b]);
   const s = 0.46 * Math.min(canvas.width, canvas.height) * view.zoom;
-  const ox = canvas.width / 2, oy = canvas.height / 2;
+  const ox = canvas.width / 2 + view.panX, oy = canvas.height / 2 + view.panY;
   const colours = g.part_colours.map(hexToRgb);
   const L = [-0.4, 0.6, 1.0], ln = Math.hypot(...L);
   for (const t of order) {
@@ -250,15 +265,27 @@ function draw() {
 function setupCanvas() {
   const canvas = $("model-canvas");
   let last = null;
+  // drag turns the model; shift-drag or the right or middle button pans;
+  // the wheel zooms; a double click puts the view back
   canvas.addEventListener("pointerdown", (e) => { last = [e.clientX, e.clientY]; canvas.setPointerCapture(e.pointerId); });
   canvas.addEventListener("pointerup", () => { last = null; });
+  canvas.addEventListener("contextmenu", (e) => e.preventDefault());
   canvas.addEventListener("pointermove", (e) => {
     if (!last) return;
-    view.yaw += (e.clientX - last[0]) * 0.01;
-    view.pitch = Math.max(-1.5, Math.min(1.5, view.pitch + (e.clientY - last[1]) * 0.01));
+    const dx = e.clientX - last[0], dy = e.clientY - last[1];
+    if (e.shiftKey || (e.buttons & 6) !== 0) {
+      // canvas pixels per CSS pixel, so the model follows the pointer
+      const k = canvas.width / (canvas.clientWidth || canvas.width);
+      view.panX += dx * k;
+      view.panY += dy * k;
+    } else {
+      view.yaw += dx * 0.01;
+      view.pitch = Math.max(-1.5, Math.min(1.5, view.pitch + dy * 0.01));
+    }
     last = [e.clientX, e.clientY];
     draw();
   });
+  canvas.addEventListener("dblclick", () => { Object.assign(view, kView); draw(); });
   canvas.addEventListener("wheel", (e) => {
     e.preventDefault();
     view.zoom = Math.max(0.2, Math.min(8, view.zoom * Math.exp(-e.deltaY * 0.001)));
@@ -272,7 +299,8 @@ async function render() {
   const s = readState();
   fillForm(s);
   const jobs = [];
-  if (s.id) jobs.push(runQuery(s));
+  if (s.upload) jobs.push(runUploadLink(s));
+  else if (s.id) jobs.push(runQuery(s));
   else showAll();
   const shown = s.view || s.id;
   if (shown) jobs.push(showModel(shown).then(() => markSelected(shown)));
@@ -296,7 +324,7 @@ async function main() {
   $("query-form").addEventListener("submit", async (e) => {
     e.preventDefault();
     const s = formState();
-    if (!s.id) { setStatus("choose a model first, or upload a mesh", true); return; }
+    if (!s.id && !s.upload) { setStatus("choose a model first, or upload a mesh", true); return; }
     writeState(s);
     try { await render(); } catch (err) { setStatus(err.message, true); }
   });

@@ -223,6 +223,16 @@ TEST(TableOverlapBound, SearchIsTheTableSearch)
                     EXPECT_EQ(got.mass_a, want.mass_a) << what;
                     EXPECT_EQ(got.mass_b, want.mass_b) << what;
                     EXPECT_EQ(got.normalized(), want.normalized()) << what;
+                    // with the reaching keys given: the same result
+                    std::vector<std::uint32_t> keys;
+                    bound.reaching_keys(b.facets, b.weights, floor, keys);
+                    const SimilarityResult given = bound.search(b, floor, keys);
+                    EXPECT_EQ(given.score, got.score) << what << " f " << f;
+                    EXPECT_EQ(given.rotation, got.rotation) << what;
+                    EXPECT_EQ(given.is_mirrored, got.is_mirrored) << what;
+                    EXPECT_EQ(given.is_below_floor, got.is_below_floor) << what;
+                    EXPECT_EQ(given.pruned_evaluations, got.pruned_evaluations)
+                        << what;
                 }
             }
         }

@@ -6,7 +6,9 @@ Generates a few stars with the salient program, indexes them, starts
 `salient serve --port 0`, loads /?id=..&strategy=relation&top=5 in headless
 Chromium (--dump-dom) and checks the DOM: the thumbnail view lists the
 expected models in rank order with their scores, and the model view shows
-the query model's parts table. The server is stopped whatever happens.
+the query model's parts table. Then it uploads a mesh through the API and
+loads the page's link to that upload (/?upload=KEY): the page ranks the
+models as the upload's answer did. The server is stopped whatever happens.
 
 usage: browser_test.py --salient PATH --chromium PATH
 """
@@ -153,13 +155,39 @@ def main():
             fail("parts table has %d rows, the model %d parts" % (dom.part_rows, query_parts))
         if "s3.ply" not in dom.model_title:
             fail("model view shows %r, not the query" % dom.model_title)
+
+        # a query by upload, then its link in the browser
+        upload = os.path.join(tmp, "upload.ply")
+        run([args.salient, "generate", "star", "--limbs", "4", "--faces", "900",
+             "-o", upload])
+        with open(upload, "rb") as f:
+            body = f.read()
+        request = urllib.request.Request(
+            root + "/api/query?name=upload.ply&strategy=d2&top=5", data=body,
+            headers={"Content-Type": "application/octet-stream"}, method="POST")
+        with urllib.request.urlopen(request, timeout=TIMEOUT_S) as r:
+            posted = json.load(r)
+        key = posted["query"]["upload"]
+        link = "%s/?upload=%s&name=upload.ply&strategy=d2&top=5" % (root, key)
+        linked = Dom()
+        linked.feed(run([args.chromium, "--headless", "--no-sandbox", "--disable-gpu",
+                         "--no-first-run", "--disable-extensions",
+                         "--user-data-dir=" + profile, "--virtual-time-budget=20000",
+                         "--dump-dom", link]))
+        if linked.body_state != "ready":
+            fail("upload link: page state %r, not ready" % linked.body_state)
+        got = [c["id"] for c in linked.results]
+        want = [str(r["id"]) for r in posted["results"]]
+        if got != want:
+            fail("upload link shows ids %s, the upload's answer %s" % (got, want))
         # SIGTERM stops the server cleanly
         server.send_signal(signal.SIGTERM)
         code = server.wait(timeout=60)
         stderr = server.stderr.read()
         if code != 0 or "stopped" not in stderr:
             fail("server exit %d after SIGTERM: %s" % (code, stderr))
-        print("ok: %d results in rank order, %d parts" % (len(dom.results), dom.part_rows))
+        print("ok: %d results in rank order, %d parts; upload link with %d results"
+              % (len(dom.results), dom.part_rows, len(got)))
     finally:
         if server is not None and server.poll() is None:
             server.send_signal(signal.SIGTERM)

@@ -229,6 +229,71 @@ TEST(WebServer, QueryByUploadedMesh)
     EXPECT_TRUE(first["label"] == "Four" ||
                 first["id"] == env.id_of("changed.off"))
         << j.dump(2);
+
+    // the server keeps the description: its key repeats the query from a
+    // link, with the same answer
+    ASSERT_TRUE(j["query"]["upload"].is_string()) << j.dump(2);
+    const std::string key = j["query"]["upload"];
+    EXPECT_EQ(key.size(), 32U);
+    EXPECT_EQ(key.find_first_not_of("0123456789abcdef"), std::string::npos);
+    const auto again =
+        env.client()->Get("/api/query?upload=" + key +
+                          "&strategy=relation&rotation=accurate&top=3");
+    ASSERT_TRUE(again);
+    ASSERT_EQ(again->status, 200) << again->body;
+    const json k = body_json(again);
+    EXPECT_EQ(k["query"]["upload"], key);
+    EXPECT_EQ(k["query"]["parts"], j["query"]["parts"]);
+    EXPECT_EQ(k["results"], j["results"]);
+    // other options on the same upload
+    const auto other = env.client()->Get("/api/query?upload=" + key +
+                                         "&strategy=d2-mu-ratio&top=2");
+    ASSERT_TRUE(other);
+    ASSERT_EQ(other->status, 200) << other->body;
+    EXPECT_EQ(body_json(other)["results"].size(), 2U);
+    // the same bytes again: the same key, described once
+    const auto twice = env.client()->Post(
+        "/api/query?name=again.off&strategy=relation&rotation=accurate&top=3",
+        star_off(4, 600), "application/octet-stream");
+    ASSERT_TRUE(twice);
+    ASSERT_EQ(twice->status, 200) << twice->body;
+    const json t = body_json(twice);
+    EXPECT_EQ(t["query"]["upload"], key);
+    EXPECT_EQ(t["query"]["path"], "again.off") << "this request's name";
+    EXPECT_EQ(t["results"], j["results"]);
+}
+
+TEST(WebServerSlow, UploadsBeyondTheCacheAreForgottenOldestFirst)
+{
+    WebEnvironment& env = WebEnvironment::get();
+    web::ServerOptions opt;
+    opt.port = 0;
+    opt.cached_uploads = 1;
+    web::Server server(env.database(), opt);
+    const int port = server.bind();
+    std::thread serving([&] { server.listen(); });
+    httplib::Client c("127.0.0.1", port);
+    c.set_read_timeout(600, 0);
+    const auto upload = [&](int limbs) {
+        const auto r = c.Post("/api/query?format=off&strategy=d2&top=1",
+                              star_off(limbs, 600), "application/octet-stream");
+        EXPECT_TRUE(r && r->status == 200) << (r ? r->body : "no answer");
+        return r ? body_json(r)["query"]["upload"].get<std::string>()
+                 : std::string();
+    };
+    const std::string first = upload(3);
+    const std::string second = upload(5);
+    EXPECT_NE(first, second);
+    const auto gone = c.Get("/api/query?upload=" + first);
+    const auto kept = c.Get("/api/query?upload=" + second + "&strategy=d2");
+    server.stop();
+    serving.join();
+    ASSERT_TRUE(gone);
+    EXPECT_EQ(gone->status, 404);
+    EXPECT_NE(gone->body.find("upload the mesh again"), std::string::npos)
+        << gone->body;
+    ASSERT_TRUE(kept);
+    EXPECT_EQ(kept->status, 200) << kept->body;
 }
 
 TEST(WebServer, ThumbnailOfASphereIsACentredDisc)
@@ -402,6 +467,10 @@ TEST(WebServer, AnswersEveryErrorWithItsStatus)
     expect_error(c->Get("/api/query"), 400, "missing id", "no id");
     expect_error(c->Get("/api/query?id=x1"), 400, "id", "id not a number");
     expect_error(c->Get("/api/models/abc"), 400, "model id", "id text");
+    expect_error(c->Get("/api/query?upload=xyz"), 400, "hexadecimal",
+                 "malformed upload key");
+    expect_error(c->Get("/api/query?upload=" + std::string(32, '0')), 404,
+                 "is not held by this server", "unknown upload key");
     expect_error(c->Get("/api/models/" + star3 + "/thumbnail.png?size=4"), 400,
                  "size", "tiny thumbnail");
     expect_error(c->Post("/api/query?rotation=accurate", star_off(2, 1000),

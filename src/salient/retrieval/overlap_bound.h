@@ -110,6 +110,12 @@ public:
     /// \throw InvalidOptions if score_floor is not finite.
     [[nodiscard]] SimilarityResult search(const Descriptor& b,
                                           double score_floor) const;
+    /// search() with the reaching keys already found: `reaching` must be
+    /// what reaching_keys(b.facets, b.weights, score_floor) gives, so that
+    /// a caller that has ruled on the candidate walks the bound once.
+    [[nodiscard]] SimilarityResult search(
+        const Descriptor& b, double score_floor,
+        std::span<const std::uint32_t> reaching) const;
 
     /// Bytes held.
     [[nodiscard]] std::size_t memory_bytes() const;

@@ -339,18 +339,25 @@ struct SearchIndex::Impl
                 std::isfinite(floor) && floor > 0.0 && m > 0.0;
             const double raw_floor =
                 has_floor ? floor * m * (1.0 - kFloorMargin) : 0.0;
-            if (has_floor && overlap != nullptr &&
-                !overlap->may_reach(prepared[i].part_facets,
-                                    prepared[i].part_values[c], raw_floor))
-                return kRuledOut;
+            // the keys whose overlap bound reaches the floor, found once:
+            // none rules the candidate out, and the search sums only them
+            thread_local std::vector<std::uint32_t> reaching;
+            const bool is_bounded = has_floor && overlap != nullptr;
+            if (is_bounded)
+            {
+                overlap->reaching_keys(prepared[i].part_facets,
+                                       prepared[i].part_values[c], raw_floor,
+                                       reaching);
+                if (reaching.empty())
+                    return kRuledOut;
+            }
             LazyDescriptors d = descriptors(entries[i]);
             const Descriptor& b = d.get(ch, Spread::Graph);
             const SimilarityResult r =
-                has_floor && overlap != nullptr
-                    ? overlap->search(b, raw_floor)
-                    : table_similarity(
-                          tables(), a, b,
-                          {.mirroring = mirroring, .score_floor = raw_floor});
+                is_bounded ? overlap->search(b, raw_floor, reaching)
+                           : table_similarity(tables(), a, b,
+                                              {.mirroring = mirroring,
+                                               .score_floor = raw_floor});
             if (r.is_below_floor)
                 return -1.0;
             return r.normalized();

@@ -66,11 +66,9 @@ QueryOutcome query_by_entry(const SearchIndex& index, std::size_t entry,
     return out;
 }
 
-QueryOutcome query_by_mesh(const SearchIndex& index,
-                           const mesh::TriangleMesh& mesh,
+SearchEntry describe_query(const mesh::TriangleMesh& mesh,
                            const std::string& name,
-                           const DescribeOptions& settings,
-                           const SearchOptions& options)
+                           const DescribeOptions& settings)
 {
     ShapeDescription d;
     try
@@ -84,14 +82,31 @@ QueryOutcome query_by_mesh(const SearchIndex& index,
     }
     SearchEntry q;
     q.path = name;
-    q.parts = d.parts;
-    q.d2 = d.d2.pdf;
-    q.mu = d.mu.pdf;
-    q.ratio = d.ratio.pdf;
+    q.parts = std::move(d.parts);
+    q.d2 = std::move(d.d2.pdf);
+    q.mu = std::move(d.mu.pdf);
+    q.ratio = std::move(d.ratio.pdf);
+    return q;
+}
+
+QueryOutcome query_by_description(const SearchIndex& index,
+                                  const SearchEntry& query,
+                                  const SearchOptions& options)
+{
     QueryOutcome out;
-    out.result = index.query(q, options);
-    out.query = {{"path", name}, {"parts", d.parts.size()}};
+    out.result = index.query(query, options);
+    out.query = {{"path", query.path}, {"parts", query.parts.size()}};
     return out;
+}
+
+QueryOutcome query_by_mesh(const SearchIndex& index,
+                           const mesh::TriangleMesh& mesh,
+                           const std::string& name,
+                           const DescribeOptions& settings,
+                           const SearchOptions& options)
+{
+    return query_by_description(index, describe_query(mesh, name, settings),
+                                options);
 }
 
 json match_json(const SearchIndex& index, const SearchMatch& match,

@@ -78,8 +78,24 @@ struct QueryOutcome
     const retrieval::SearchIndex& index, std::size_t entry,
     const retrieval::SearchOptions& options);
 
+/// Describes `mesh` with the database's settings (read_settings()) as a
+/// query: its parts and distributions, with `name` as its path.
+/// \throw InputError "name: cannot be described: ..." if the mesh cannot be
+///        decomposed or mapped to the sphere
+[[nodiscard]] retrieval::SearchEntry describe_query(
+    const mesh::TriangleMesh& mesh, const std::string& name,
+    const retrieval::DescribeOptions& settings);
+
+/// Ranks every entry against a described query (describe_query()); the
+/// document's query object is `{"path", "parts"}`.
+/// \throw InvalidOptions for bad options
+[[nodiscard]] QueryOutcome query_by_description(
+    const retrieval::SearchIndex& index, const retrieval::SearchEntry& query,
+    const retrieval::SearchOptions& options);
+
 /// Describes `mesh` with the database's settings (read_settings()) and
-/// ranks every entry against it.
+/// ranks every entry against it (describe_query(), then
+/// query_by_description()).
 /// \param name [in] how the query is named in messages and in the
 ///             document's query.path (a file name, an upload's name)
 /// \throw InputError "name: cannot be described: ..." if the mesh cannot be

@@ -52,6 +52,9 @@ using nlohmann::json;
 using namespace salient::retrieval;
 
 constexpr int kBadRequest = 400;
+// An upload's key: 28 hex digits of its bytes' hash, then 4 naming the
+// format it was read as (the same bytes read otherwise are another mesh).
+constexpr std::size_t kUploadKeyLength = 32;
 constexpr int kNotFound = 404;
 constexpr int kConflict = 409;
 constexpr int kGone = 410;
@@ -210,6 +213,23 @@ QueryParameters query_parameters(const httplib::Request& req)
     return p;
 }
 
+// Four hex digits naming a mesh format, the tail of an upload's key.
+std::string format_tag(mesh::MeshFormat format)
+{
+    switch (format)
+    {
+        case mesh::MeshFormat::Off:
+            return "0001";
+        case mesh::MeshFormat::Obj:
+            return "0002";
+        case mesh::MeshFormat::Ply:
+            return "0003";
+        case mesh::MeshFormat::Stl:
+            return "0004";
+    }
+    return "0000";
+}
+
 std::string hex_colour(const Colour& c)
 {
     std::array<char, 8> buf{};
@@ -311,6 +331,8 @@ void ServerOptions::validate() const
                              " outside [1, 2^32)");
     if (cached_models < 1)
         throw InvalidOptions("server cached_models must be >= 1");
+    if (cached_uploads < 1)
+        throw InvalidOptions("server cached_uploads must be >= 1");
 }
 
 struct Server::Impl
@@ -336,6 +358,36 @@ struct Server::Impl
     std::map<std::int64_t,
              std::shared_future<std::shared_ptr<const ModelGeometry>>>
         in_flight;
+    // described uploads by key (least recently used last), so that a query
+    // by upload can be repeated from a link
+    mutable std::mutex upload_mutex;
+    mutable std::list<
+        std::pair<std::string, std::shared_ptr<const SearchEntry>>>
+        upload_lru;
+
+    // The upload with this key, most recently used now; null if not held.
+    std::shared_ptr<const SearchEntry> find_upload(const std::string& key) const
+    {
+        const std::lock_guard lock(upload_mutex);
+        const auto it =
+            std::find_if(upload_lru.begin(), upload_lru.end(),
+                         [&](const auto& kv) { return kv.first == key; });
+        if (it == upload_lru.end())
+            return nullptr;
+        upload_lru.splice(upload_lru.begin(), upload_lru, it);
+        return it->second;
+    }
+
+    void keep_upload(const std::string& key,
+                     std::shared_ptr<const SearchEntry> entry) const
+    {
+        const std::lock_guard lock(upload_mutex);
+        std::erase_if(upload_lru,
+                      [&](const auto& kv) { return kv.first == key; });
+        upload_lru.emplace_front(key, std::move(entry));
+        while (upload_lru.size() > options.cached_uploads)
+            upload_lru.pop_back();
+    }
 
     Impl(const fs::path& db, const ServerOptions& opt)
         : database(db.string()), options(opt)
@@ -576,11 +628,37 @@ struct Server::Impl
     {
         const QueryParameters p = query_parameters(req);
         const SearchOptions opt = p.search_options();
+        if (const auto key = param(req, "upload"))
+        {
+            // a query by an earlier upload, from its link
+            if (key->size() != kUploadKeyLength ||
+                key->find_first_not_of("0123456789abcdef") != std::string::npos)
+                throw HttpError(kBadRequest,
+                                "upload key '" + *key + "' is not " +
+                                    std::to_string(kUploadKeyLength) +
+                                    " lowercase hexadecimal digits");
+            const std::shared_ptr<const SearchEntry> entry = find_upload(*key);
+            if (!entry)
+                throw HttpError(
+                    kNotFound,
+                    "upload " + *key +
+                        " is not held by this server (the last " +
+                        std::to_string(options.cached_uploads) +
+                        " uploads are kept in memory until it stops): "
+                        "upload the mesh again");
+            const auto t0 = Clock::now();
+            QueryOutcome outcome = query_by_description(index, *entry, opt);
+            outcome.query["upload"] = *key;
+            send_json(res, 200,
+                      query_json(p, database, index, outcome, load_seconds,
+                                 seconds_since(t0)));
+            return;
+        }
         const auto id_text = param(req, "id");
         if (!id_text)
             throw HttpError(kBadRequest,
-                            "missing id (GET /api/query?id=ID; POST a mesh "
-                            "to query by example)");
+                            "missing id or upload (GET /api/query?id=ID or "
+                            "?upload=KEY; POST a mesh to query by example)");
         const auto id = parse_integer<std::int64_t>(
             "id", *id_text, std::numeric_limits<std::int64_t>::min(),
             std::numeric_limits<std::int64_t>::max());
@@ -641,26 +719,38 @@ struct Server::Impl
                                 "with one of those extensions");
             }
         }
-        mesh::ReadOptions ropt;
-        ropt.max_faces = options.max_upload_faces;
-        ropt.max_vertices = options.max_upload_faces;
-        ropt.max_bytes = options.max_upload_bytes;
         const auto t0 = Clock::now();
-        mesh::MeshFile file;
-        try
+        // the key: the bytes' hash and the format they are read as
+        const std::string key =
+            hash_bytes(req.body).hex.substr(0, kUploadKeyLength - 4) +
+            format_tag(format);
+        std::shared_ptr<const SearchEntry> entry = find_upload(key);
+        if (!entry)
         {
-            file = mesh::read_mesh_from_bytes(req.body, format, name, ropt);
+            mesh::ReadOptions ropt;
+            ropt.max_faces = options.max_upload_faces;
+            ropt.max_vertices = options.max_upload_faces;
+            ropt.max_bytes = options.max_upload_bytes;
+            mesh::MeshFile file;
+            try
+            {
+                file = mesh::read_mesh_from_bytes(req.body, format, name, ropt);
+            }
+            catch (const InputError& e)
+            {
+                // the reader names the limit it hit
+                const bool is_limit =
+                    e.problem().find("limit") != std::string::npos;
+                throw HttpError(is_limit ? kPayloadTooLarge : kUnprocessable,
+                                e.what());
+            }
+            entry = std::make_shared<const SearchEntry>(
+                describe_query(file.mesh, name, settings));
+            keep_upload(key, entry);
         }
-        catch (const InputError& e)
-        {
-            // the reader names the limit it hit
-            const bool is_limit =
-                e.problem().find("limit") != std::string::npos;
-            throw HttpError(is_limit ? kPayloadTooLarge : kUnprocessable,
-                            e.what());
-        }
-        const QueryOutcome outcome =
-            query_by_mesh(index, file.mesh, name, settings, opt);
+        QueryOutcome outcome = query_by_description(index, *entry, opt);
+        outcome.query["path"] = name;  // this request's name for it
+        outcome.query["upload"] = key;
         send_json(res, 200,
                   query_json(p, database, index, outcome, load_seconds,
                              seconds_since(t0)));

@@ -31,6 +31,10 @@ inline constexpr std::uint64_t kDefaultMaxUploadFaces = 500'000;
 /// Decomposed models (face labels, for thumbnails and the model view) kept
 /// in memory.
 inline constexpr std::size_t kDefaultCachedModels = 64;
+/// Default number of uploaded meshes whose descriptions the server keeps,
+/// so that a query by upload can be linked (GET /api/query?upload=KEY).
+/// A description is a few KB (parts and three 64- or 128-bin histograms).
+inline constexpr std::size_t kDefaultCachedUploads = 256;
 /// Largest `top` and `refine` a query may ask for.
 inline constexpr std::size_t kMaxQueryResults = 10'000;
 
@@ -49,6 +53,9 @@ struct ServerOptions
     std::uint64_t max_upload_faces = kDefaultMaxUploadFaces;
     /// Decomposed models kept in memory, >= 1.
     std::size_t cached_models = kDefaultCachedModels;
+    /// Described uploads kept in memory (least recently used dropped
+    /// first), >= 1.
+    std::size_t cached_uploads = kDefaultCachedUploads;
 
     /// \throw InvalidOptions naming the field and value out of range
     void validate() const;
