@@ -553,20 +553,26 @@ TEST(SearchIndex, FusedStrategiesWeighTermsByTheirMeanDissimilarity)
     EXPECT_NEAR(g.mu, wm / (wc + wd + wm), 1e-9);
     EXPECT_NEAR(g.combined + g.d2 + g.mu, 1.0, 1e-12);
     const SearchResult all = index.query_entry(5, c);
-    const SearchResult fused = index.query_entry(5, o);
-    ASSERT_EQ(fused.matches.size(), all.matches.size());
-    for (const SearchMatch& m : fused.matches)
-    {
-        const auto it = std::find_if(
-            all.matches.begin(), all.matches.end(),
-            [&](const SearchMatch& x) { return x.index == m.index; });
-        ASSERT_NE(it, all.matches.end());
-        const SearchEntry& e = entries[m.index];
-        EXPECT_NEAR(m.score,
-                    g.combined * it->score + g.d2 * score(entries[5].d2, e.d2) +
-                        g.mu * score(entries[5].mu, e.mu),
-                    1e-9);
-    }
+    // every fused score is the weighted sum of its terms' scores
+    const auto expect_fused = [&](const SearchResult& fused,
+                                  const FusionWeights& w) {
+        ASSERT_EQ(fused.matches.size(), all.matches.size());
+        for (const SearchMatch& m : fused.matches)
+        {
+            const auto it = std::find_if(
+                all.matches.begin(), all.matches.end(),
+                [&](const SearchMatch& x) { return x.index == m.index; });
+            ASSERT_NE(it, all.matches.end());
+            const SearchEntry& e = entries[m.index];
+            EXPECT_NEAR(m.score,
+                        w.combined * it->score +
+                            w.d2 * score(entries[5].d2, e.d2) +
+                            w.mu * score(entries[5].mu, e.mu) +
+                            w.ratio * score(entries[5].ratio, e.ratio),
+                        1e-9);
+        }
+    };
+    expect_fused(index.query_entry(5, o), g);
     EXPECT_EQ(g.ratio, 0.0);
 
     // with the ratio distribution: a third of the distributions' share each
@@ -585,20 +591,7 @@ TEST(SearchIndex, FusedStrategiesWeighTermsByTheirMeanDissimilarity)
     const double vr = (0.5 / 3.0) / ratio_mean;
     EXPECT_NEAR(h.ratio, vr / (vc + vd + vm + vr), 1e-9);
     EXPECT_NEAR(h.combined + h.d2 + h.mu + h.ratio, 1.0, 1e-12);
-    const SearchResult with_ratio = index.query_entry(5, o);
-    for (const SearchMatch& m : with_ratio.matches)
-    {
-        const auto it = std::find_if(
-            all.matches.begin(), all.matches.end(),
-            [&](const SearchMatch& x) { return x.index == m.index; });
-        ASSERT_NE(it, all.matches.end());
-        const SearchEntry& e = entries[m.index];
-        EXPECT_NEAR(m.score,
-                    h.combined * it->score + h.d2 * score(entries[5].d2, e.d2) +
-                        h.mu * score(entries[5].mu, e.mu) +
-                        h.ratio * score(entries[5].ratio, e.ratio),
-                    1e-9);
-    }
+    expect_fused(index.query_entry(5, o), h);
     o.strategy = Strategy::D2MuRatio;
     const FusionWeights three = index.fusion_weights(o);
     EXPECT_EQ(three.combined, 0.0);

@@ -427,8 +427,8 @@ void TableOverlapBound::reaching_keys(std::span<const std::uint32_t> facets,
     std::sort(keys.begin(), keys.end());
 }
 
-SimilarityResult TableOverlapBound::search(const Descriptor& b,
-                                           double score_floor) const
+void TableOverlapBound::check_search(const Descriptor& b,
+                                     double score_floor) const
 {
     if (!std::isfinite(score_floor))
         throw InvalidOptions("TableOverlapBound::search: score_floor = " +
@@ -442,6 +442,12 @@ SimilarityResult TableOverlapBound::search(const Descriptor& b,
             "channel)");
     if (!has_query_)
         throw InputError("TableOverlapBound::search: no query assigned");
+}
+
+SimilarityResult TableOverlapBound::search(const Descriptor& b,
+                                           double score_floor) const
+{
+    check_search(b, score_floor);
     thread_local std::vector<std::uint32_t> reaching;
     reaching_keys(b.facets, b.weights, score_floor, reaching);
     return search(b, score_floor, reaching);
@@ -451,18 +457,7 @@ SimilarityResult TableOverlapBound::search(
     const Descriptor& b, double score_floor,
     std::span<const std::uint32_t> keys) const
 {
-    if (!std::isfinite(score_floor))
-        throw InvalidOptions("TableOverlapBound::search: score_floor = " +
-                             std::to_string(score_floor) + " is not finite");
-    if (b.mode != Spread::Graph || b.values.size() != facet_count_ ||
-        !(b.spread == a_.spread) || b.channel != a_.channel ||
-        b.facets.size() != b.weights.size())
-        throw InputError(
-            "TableOverlapBound::search: descriptor B does not fit the query "
-            "(it needs the graph spread, the query's SpreadOptions and "
-            "channel)");
-    if (!has_query_)
-        throw InputError("TableOverlapBound::search: no query assigned");
+    check_search(b, score_floor);
     if (keys.size() > key_count_ / kRestrictedShare)
     {
         // too many to sum one by one: the staged search is faster, and

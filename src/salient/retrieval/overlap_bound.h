@@ -121,6 +121,8 @@ public:
     [[nodiscard]] std::size_t memory_bytes() const;
 
 private:
+    // the argument checks of search()
+    void check_search(const Descriptor& b, double score_floor) const;
     // offset of the (level, facet) row of a part with value `value`, or
     // SIZE_MAX if the part adds nothing (value <= 0)
     [[nodiscard]] std::size_t row(std::uint32_t facet, double value) const;
