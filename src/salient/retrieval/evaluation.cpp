@@ -389,14 +389,18 @@ std::string precision_recall_svg(std::span<const PrecisionRecallCurve> curves,
         }
         s += "<polyline fill=\"none\" stroke=\"";
         s += colour;
-        s += "\" stroke-width=\"2\"" + dash + " points=\"";
+        s += "\" stroke-width=\"2\"";
+        s += dash;
+        s += " points=\"";
         s += points;
         s += "\"/>\n";
         const double ly = kTop + 10.0 + 20.0 * static_cast<double>(c);
         s += "<line x1=\"" + fixed(kLeft + kSize + 20, 1) + "\" y1=\"" +
              fixed(ly, 1) + "\" x2=\"" + fixed(kLeft + kSize + 44, 1) +
              "\" y2=\"" + fixed(ly, 1) + "\" stroke=\"" + colour +
-             "\" stroke-width=\"2\"" + dash + "/>\n";
+             "\" stroke-width=\"2\"";
+        s += dash;
+        s += "/>\n";
         s += "<text x=\"" + fixed(kLeft + kSize + 50, 1) + "\" y=\"" +
              fixed(ly, 1) + "\" dominant-baseline=\"middle\">" +
              xml_escape(curves[c].name) + "</text>\n";
