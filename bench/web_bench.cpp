@@ -103,7 +103,8 @@ void http_table(const std::string& db, std::size_t queries,
     std::printf("%-12s %10s %10s %10s\n", "strategy", "median ms", "p90 ms",
                 "max ms");
     for (const std::string strategy :
-         {"relation", "protrusion", "combined", "d2", "combined-d2"})
+         {"relation", "protrusion", "combined", "d2", "combined-d2",
+          "combined-d2-mu-ratio"})
     {
         std::vector<double> t;
         for (const std::int64_t id : ids)

@@ -74,8 +74,9 @@ TEST(WebRobustness, RandomQueriesGetWellFormedAnswers)
     const auto c = env.client();
     std::mt19937 rng(20240611);
     const std::vector<std::string> keys = {
-        "id",        "strategy", "rotation", "top",    "refine", "mirror",
-        "d2_weight", "size",     "width",    "height", "format", "name"};
+        "id",     "strategy",  "rotation", "top",   "refine",
+        "mirror", "d2_weight", "size",     "width", "height",
+        "format", "name",      "upload"};
     const std::vector<std::string> values = {"1",
                                              "2",
                                              "0",
@@ -86,6 +87,7 @@ TEST(WebRobustness, RandomQueriesGetWellFormedAnswers)
                                              "combined-d2",
                                              "combined-d2-mu",
                                              "combined-d2-mu-ratio",
+                                             "00000000000000000000000000000001",
                                              "accurate",
                                              "table",
                                              "1e3",
