@@ -8,11 +8,14 @@
 // median and largest query time, the exact rotational searches per query
 // and the peak resident memory. The top 10 of the bound-ordered search are
 // then checked against an exhaustive scoring of every entry (the same
-// queries, use_bounds = false) on an index of the first M entries.
+// queries, use_bounds = false) on an index of the first M entries. With
+// --distributions every entry also gets random one-bump D2, mu and ratio
+// histograms, so that the fused strategies (--strategy combined-d2-mu-ratio)
+// can run.
 //
 //   retrieval_scale_bench [--entries N] [--queries Q] [--check-entries M]
 //                         [--seed S] [--strategy NAME] [--prefilter K,...]
-//                         [--overlap-candidates N]
+//                         [--overlap-candidates N] [--distributions]
 // (M >= N checks against an exhaustive scoring of the whole database).
 #include <algorithm>
 #include <cmath>
@@ -26,6 +29,8 @@
 
 #include "bench/bench_support.h"
 #include "salient/retrieval/d2.h"
+#include "salient/retrieval/mu_distribution.h"
+#include "salient/retrieval/ratio_distribution.h"
 #include "salient/retrieval/search.h"
 #include "salient/retrieval/synthetic.h"
 
@@ -42,6 +47,39 @@ SearchEntry random_entry(Xoshiro256StarStar& rng, std::int64_t id)
     e.path = "synthetic-" + std::to_string(id);
     e.parts = random_sphere_parts(rng, 1 + rng.next() % 10);
     return e;
+}
+
+// A smooth one-bump distribution over `bins` (a stand-in for D2, mu and
+// ratio histograms): a Gaussian of random centre and width, normalised.
+std::vector<double> random_bump(Xoshiro256StarStar& rng, std::size_t bins)
+{
+    const double n = static_cast<double>(bins);
+    const double centre = (0.15 + 0.6 * rng.next_double()) * n;
+    const double width = (0.03 + 0.12 * rng.next_double()) * n;
+    std::vector<double> h(bins);
+    double sum = 0.0;
+    for (std::size_t i = 0; i < bins; ++i)
+    {
+        const double z = (static_cast<double>(i) + 0.5 - centre) / width;
+        h[i] = std::exp(-0.5 * z * z);
+        sum += h[i];
+    }
+    for (double& v : h)
+        v /= sum;
+    return h;
+}
+
+// Gives every entry random D2, mu and ratio distributions, from a
+// generator of their own (the parts stay those of the same seed without).
+void add_distributions(std::vector<SearchEntry>& entries, std::uint64_t seed)
+{
+    Xoshiro256StarStar rng(seed ^ 0xd157'0000'0000'0001ULL);
+    for (SearchEntry& e : entries)
+    {
+        e.d2 = random_bump(rng, kDefaultD2Bins);
+        e.mu = random_bump(rng, kDefaultMuBins);
+        e.ratio = random_bump(rng, kDefaultRatioBins);
+    }
 }
 
 struct Timing
@@ -120,6 +158,10 @@ int main(int argc, char** argv)
     app.add_option("--seed", seed, "Generator seed");
     app.add_option("--strategy", salience,
                    "Salience strategy besides relation");
+    bool distributions = false;
+    app.add_flag("--distributions", distributions,
+                 "Give every entry random one-bump D2, mu and ratio "
+                 "distributions (for the fused strategies)");
     app.add_option("--overlap-candidates", overlap_candidates,
                    "SearchOptions::overlap_bound_candidates (0: always use "
                    "the overlap bounds; a number above N: never)");
@@ -140,6 +182,11 @@ int main(int argc, char** argv)
     for (std::size_t q = 0; q < query_count; ++q)
         queries.push_back(
             random_entry(rng, static_cast<std::int64_t>(entries + q)));
+    if (distributions)
+    {
+        add_distributions(generated, seed);
+        add_distributions(queries, seed + 1);
+    }
     const std::vector<SearchEntry> check_set(
         generated.begin(),
         generated.begin() +
@@ -159,6 +206,9 @@ int main(int argc, char** argv)
     // the tables are built by the first Table-mode query, before the timed
     // ones
     options.strategy = Strategy::Relation;
+    (void)index.query(queries.front(), options);
+    // and a fused strategy's first query estimates its means (FusionWeights)
+    options.strategy = *fine;
     (void)index.query(queries.front(), options);
 
     std::printf(
