@@ -251,11 +251,15 @@ ShapeDescription describe_mesh(const mesh::TriangleMesh& mesh,
     const auto t_d2 = Clock::now();
     out.d2 = compute_d2(mesh, options.d2);
     out.d2_seconds = seconds_since(t_d2);
-    NamedArray d2{std::string(kD2ArrayName), {}};
-    d2.values.reserve(out.d2.pdf.size());
-    for (const double v : out.d2.pdf)
-        d2.values.push_back(static_cast<float>(v));
-    rec.arrays.push_back(std::move(d2));
+    const auto add_pdf = [&](std::string_view name,
+                             const std::vector<double>& pdf) {
+        NamedArray a{std::string(name), {}};
+        a.values.reserve(pdf.size());
+        for (const double v : pdf)
+            a.values.push_back(static_cast<float>(v));
+        rec.arrays.push_back(std::move(a));
+    };
+    add_pdf(kD2ArrayName, out.d2.pdf);
 
     // beyond the seed: the distributions of the decomposition's mu and of
     // the geodesic / Euclidean ratios from its base faces
@@ -266,14 +270,6 @@ ShapeDescription describe_mesh(const mesh::TriangleMesh& mesh,
         compute_ratio_distribution(dual, dec.protrusion.base_faces,
                                    dec.protrusion.patch_areas, options.ratio);
     out.distribution_seconds = seconds_since(t_distributions);
-    const auto add_pdf = [&](std::string_view name,
-                             const std::vector<double>& pdf) {
-        NamedArray a{std::string(name), {}};
-        a.values.reserve(pdf.size());
-        for (const double v : pdf)
-            a.values.push_back(static_cast<float>(v));
-        rec.arrays.push_back(std::move(a));
-    };
     add_pdf(kMuArrayName, out.mu.pdf);
     add_pdf(kRatioArrayName, out.ratio.pdf);
     std::sort(rec.arrays.begin(), rec.arrays.end(),

@@ -771,12 +771,6 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
             return Impl::normalized_bound(q, s.prepared[i], ch, rot);
         };
     };
-    const auto d2_of = [&](std::size_t i) {
-        if (query.d2.empty() || s.entries[i].d2.empty())
-            throw InputError("model '" + s.entries[i].path +
-                             "' or the query has no D2 histogram");
-        return pdf_similarity(query.d2, s.entries[i].d2);
-    };
     // a distribution's score, or a clear error where one side lacks it
     const auto distribution_of = [&](std::vector<double> SearchEntry::*pdf,
                                      const char* what) {
@@ -784,16 +778,20 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
             const std::vector<double>& a = query.*pdf;
             const std::vector<double>& b = s.entries[i].*pdf;
             if (a.empty() || b.empty())
-                throw InputError(
-                    "model '" + s.entries[i].path + "' or the query has no " +
-                    what +
-                    " distribution (a database indexed before it existed: run "
-                    "salient index again)");
+                throw InputError("model '" + s.entries[i].path +
+                                 "' or the query has no " + what);
             return pdf_similarity(a, b);
         };
     };
-    const auto mu_of = distribution_of(&SearchEntry::mu, "mu");
-    const auto ratio_of = distribution_of(&SearchEntry::ratio, "ratio");
+    const auto d2_of = distribution_of(&SearchEntry::d2, "D2 histogram");
+    const auto mu_of = distribution_of(
+        &SearchEntry::mu,
+        "mu distribution (a database indexed before it existed: run salient "
+        "index again)");
+    const auto ratio_of = distribution_of(
+        &SearchEntry::ratio,
+        "ratio distribution (a database indexed before it existed: run "
+        "salient index again)");
     const FusionWeights fused = fusion_weights(options);
     // the fused distributions' part of the score (terms of weight 0 are not
     // read, so d2-mu needs no ratio distribution)
@@ -914,19 +912,15 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
                        combined, out.exact_evaluations);
             break;
         case Strategy::D2:
-        {
-            std::size_t ignored = 0;
-            out.matches = best_k(
-                candidates, top, false, d2_of,
-                [&](std::size_t i, double) { return d2_of(i); }, ignored);
-            break;
-        }
         case Strategy::Mu:
         case Strategy::Ratio:
         case Strategy::D2Mu:
         case Strategy::D2MuRatio:
         {
+            // the distributions alone: scored directly, no bounds
             const auto global = [&](std::size_t i) {
+                if (options.strategy == Strategy::D2)
+                    return d2_of(i);
                 if (options.strategy == Strategy::Mu)
                     return mu_of(i);
                 if (options.strategy == Strategy::Ratio)
