@@ -28,6 +28,9 @@ include(salient_sanitizers)
 include(salient_module)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# Spectra (Debian's libspectra-dev, header-only): sparse symmetric
+# eigenvalues for the Laplace–Beltrami spectrum.
+find_package(Spectra 1.0 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -24,6 +24,9 @@
 //                  the mu and ratio distributions on every .off mesh of
 //                  DIR: time (against eq. 2.2's protrusion), the range of
 //                  mu / mean, the ratios' last bin
+//   --spectrum DIR the Laplace–Beltrami spectrum (50 and 20 eigenvalues)
+//                  on every .off mesh of DIR: time, first and last
+//                  eigenvalue against Weyl's 4 pi i
 #include <benchmark/benchmark.h>
 
 #include <time.h>
@@ -47,6 +50,7 @@
 #include "salient/mesh/topology.h"
 #include "salient/retrieval/d2.h"
 #include "salient/retrieval/descriptors.h"
+#include "salient/retrieval/laplace_spectrum.h"
 #include "salient/retrieval/mu_distribution.h"
 #include "salient/retrieval/ratio_distribution.h"
 #include "salient/retrieval/similarity.h"
@@ -909,6 +913,59 @@ void print_distributions(const std::filesystem::path& dir)
                 100.0 * *std::max_element(last_bin.begin(), last_bin.end()));
 }
 
+void print_spectrum(const std::filesystem::path& dir)
+{
+    const std::vector<std::filesystem::path> files = off_files(dir);
+    if (files.empty())
+    {
+        return;
+    }
+    std::vector<double> s50;
+    std::vector<double> s20;
+    std::vector<double> weyl_first;
+    std::vector<double> weyl_last;
+    std::printf(
+        "| mesh | faces | vertices | 50 eigenvalues ms | 20 ms | lambda_1 / "
+        "4 pi | lambda_50 / 200 pi |\n|---|---:|---:|---:|---:|---:|---:|\n");
+    for (const auto& f : files)
+    {
+        const mesh::TriangleMesh m = mesh::read_mesh(f).mesh;
+        const auto t0 = bench::Clock::now();
+        const LaplaceSpectrum full = compute_laplace_spectrum(m);
+        s50.push_back(bench::seconds_since(t0));
+        const auto t1 = bench::Clock::now();
+        (void)compute_laplace_spectrum(m, {.eigenvalues = 20});
+        s20.push_back(bench::seconds_since(t1));
+        const double first =
+            full.eigenvalues.front() / (4.0 * std::numbers::pi);
+        const double last = full.eigenvalues.back() /
+                            (4.0 * std::numbers::pi *
+                             static_cast<double>(full.eigenvalues.size()));
+        weyl_first.push_back(first);
+        weyl_last.push_back(last);
+        if (m.face_count() >= 18'000 && m.face_count() <= 22'000)
+        {
+            std::printf("| %s | %zu | %zu | %.1f | %.1f | %.3f | %.3f |\n",
+                        f.filename().string().c_str(), m.face_count(),
+                        full.vertices, 1e3 * s50.back(), 1e3 * s20.back(),
+                        first, last);
+        }
+    }
+    std::printf(
+        "%zu meshes; median ms: 50 eigenvalues %.1f (max %.1f), 20 "
+        "eigenvalues %.1f (max %.1f)\n",
+        files.size(), 1e3 * bench::median(s50),
+        1e3 * *std::max_element(s50.begin(), s50.end()),
+        1e3 * bench::median(s20),
+        1e3 * *std::max_element(s20.begin(), s20.end()));
+    std::printf(
+        "lambda_1 A / 4 pi: median %.3f; lambda_50 A / (4 pi 50): median "
+        "%.3f [%.3f, %.3f]\n",
+        bench::median(weyl_first), bench::median(weyl_last),
+        *std::min_element(weyl_last.begin(), weyl_last.end()),
+        *std::max_element(weyl_last.begin(), weyl_last.end()));
+}
+
 void print_d2(const std::filesystem::path& dir)
 {
     const std::vector<std::filesystem::path> files = off_files(dir);
@@ -994,6 +1051,11 @@ int main(int argc, char** argv)
         if (std::strcmp(argv[i], "--distributions") == 0 && i + 1 < argc)
         {
             print_distributions(argv[i + 1]);
+            return 0;
+        }
+        if (std::strcmp(argv[i], "--spectrum") == 0 && i + 1 < argc)
+        {
+            print_spectrum(argv[i + 1]);
             return 0;
         }
     }

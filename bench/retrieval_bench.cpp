@@ -60,7 +60,8 @@ int main(int argc, char** argv)
     std::string rotation = "table";
     std::string strategies =
         "relation,protrusion,boundary,size,combined,d2,combined-d2,mu,d2-mu,"
-        "combined-d2-mu,ratio,d2-mu-ratio,combined-d2-mu-ratio";
+        "combined-d2-mu,ratio,d2-mu-ratio,combined-d2-mu-ratio,spectrum,"
+        "d2-mu-ratio-spectrum,combined-d2-mu-ratio-spectrum";
     std::size_t timed_queries = 20;
     bool latency_only = false;
     AccurateSearchOptions accurate = kSearchAccurateBudget;

@@ -10,8 +10,8 @@
 // then checked against an exhaustive scoring of every entry (the same
 // queries, use_bounds = false) on an index of the first M entries. With
 // --distributions every entry also gets random one-bump D2, mu and ratio
-// histograms, so that the fused strategies (--strategy combined-d2-mu-ratio)
-// can run.
+// histograms and a random Weyl-like spectrum, so that the fused strategies
+// (--strategy combined-d2-mu-ratio, combined-d2-mu-ratio-spectrum) can run.
 //
 //   retrieval_scale_bench [--entries N] [--queries Q] [--check-entries M]
 //                         [--seed S] [--strategy NAME] [--prefilter K,...]
@@ -29,6 +29,7 @@
 
 #include "bench/bench_support.h"
 #include "salient/retrieval/d2.h"
+#include "salient/retrieval/laplace_spectrum.h"
 #include "salient/retrieval/mu_distribution.h"
 #include "salient/retrieval/ratio_distribution.h"
 #include "salient/retrieval/search.h"
@@ -69,16 +70,27 @@ std::vector<double> random_bump(Xoshiro256StarStar& rng, std::size_t bins)
     return h;
 }
 
-// Gives every entry random D2, mu and ratio distributions, from a
-// generator of their own (the parts stay those of the same seed without).
+// Gives every entry random D2, mu and ratio distributions and a spectrum,
+// from generators of their own (the parts stay those of the same seed
+// without, the distributions those of the same seed without a spectrum).
+// The spectrum: 4 pi i s (1 + e_i), s uniform in [0.5, 1.5] per entry, e_i
+// uniform in [0, 0.2], sorted.
 void add_distributions(std::vector<SearchEntry>& entries, std::uint64_t seed)
 {
     Xoshiro256StarStar rng(seed ^ 0xd157'0000'0000'0001ULL);
+    Xoshiro256StarStar spectra(seed ^ 0x5bec'0000'0000'0001ULL);
     for (SearchEntry& e : entries)
     {
         e.d2 = random_bump(rng, kDefaultD2Bins);
         e.mu = random_bump(rng, kDefaultMuBins);
         e.ratio = random_bump(rng, kDefaultRatioBins);
+        const double s = 0.5 + spectra.next_double();
+        e.spectrum.resize(kDefaultSpectrumEigenvalues);
+        for (std::size_t i = 0; i < e.spectrum.size(); ++i)
+            e.spectrum[i] = 4.0 * std::numbers::pi *
+                            static_cast<double>(i + 1) * s *
+                            (1.0 + 0.2 * spectra.next_double());
+        std::sort(e.spectrum.begin(), e.spectrum.end());
     }
 }
 

@@ -104,7 +104,7 @@ void http_table(const std::string& db, std::size_t queries,
                 "max ms");
     for (const std::string strategy :
          {"relation", "protrusion", "combined", "d2", "combined-d2",
-          "combined-d2-mu-ratio"})
+          "combined-d2-mu-ratio", "combined-d2-mu-ratio-spectrum"})
     {
         std::vector<double> t;
         for (const std::int64_t id : ids)

@@ -110,7 +110,8 @@ struct QueryArgs
     std::string mesh;
     std::int64_t id = 0;
     std::string db;
-    std::string strategy = "combined-d2-mu-ratio";
+    // the web interface's default too
+    std::string strategy = web::QueryParameters{}.strategy;
     std::string rotation = "table";
     std::size_t rerank = kDefaultAccurateRerank;
     std::size_t top = kDefaultTopCount;
@@ -191,14 +192,24 @@ int run_query(const QueryArgs& a, bool by_id)
 
 // ------------------------------------------------------- eval retrieval
 
+// Every strategy's name, comma-separated, in declaration order.
+std::string every_strategy()
+{
+    std::string out;
+    for (const Strategy s : all_strategies())
+    {
+        if (!out.empty())
+            out += ',';
+        out += to_string(s);
+    }
+    return out;
+}
+
 struct EvalArgs
 {
     std::string db;
     std::string labels;
-    std::string strategies =
-        "relation,protrusion,boundary,size,combined,d2,"
-        "combined-d2,mu,d2-mu,combined-d2-mu,ratio,d2-mu-ratio,"
-        "combined-d2-mu-ratio";
+    std::string strategies = every_strategy();
     std::string rotation = "table";
     std::size_t rerank = kDefaultAccurateRerank;
     std::size_t refine = kDefaultFineCount;
@@ -403,7 +414,8 @@ Runner add_query_command(CLI::App& root)
     cmd->add_option("--strategy", a->strategy,
                     "relation, protrusion, boundary, size, combined, d2, "
                     "combined-d2, mu, d2-mu, combined-d2-mu, ratio, "
-                    "d2-mu-ratio or combined-d2-mu-ratio")
+                    "d2-mu-ratio, combined-d2-mu-ratio, spectrum, "
+                    "d2-mu-ratio-spectrum or combined-d2-mu-ratio-spectrum")
         ->capture_default_str();
     cmd->add_option("--rotation", a->rotation,
                     "Rotation search: table (the seed's), accurate, or "
@@ -419,7 +431,7 @@ Runner add_query_command(CLI::App& root)
         ->capture_default_str();
     cmd->add_option("--d2-weight", a->d2_weight,
                     "Weight of D2 in combined-d2 (of the distributions in "
-                    "combined-d2-mu and combined-d2-mu-ratio), [0, 1]")
+                    "the other combined-d2-... strategies), [0, 1]")
         ->capture_default_str();
     cmd->add_flag("--no-mirror", a->no_mirror, "Do not match mirror images");
     cmd->add_flag("--json", a->json,
@@ -458,7 +470,7 @@ Runner add_eval_retrieval_command(CLI::App& eval)
         ->capture_default_str();
     cmd->add_option("--d2-weight", a->d2_weight,
                     "Weight of D2 in combined-d2 (of the distributions in "
-                    "combined-d2-mu and combined-d2-mu-ratio)")
+                    "the other combined-d2-... strategies)")
         ->capture_default_str();
     cmd->add_flag("--no-mirror", a->no_mirror, "Do not match mirror images");
     cmd->add_option("--csv", a->csv, "Write per-class scores as CSV");

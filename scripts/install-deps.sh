@@ -11,7 +11,7 @@ packages=(
   # libraries
   libcgal-dev libgmp-dev libmpfr-dev libeigen3-dev libtbb-dev
   libboost-graph-dev libsqlite3-dev libsodium-dev nlohmann-json3-dev
-  libcli11-dev libpng-dev libcpp-httplib-dev
+  libcli11-dev libpng-dev libcpp-httplib-dev libspectra-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3
   # browser test of the web interface (tests/web/browser_test.py)

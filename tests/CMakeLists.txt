@@ -89,6 +89,7 @@ salient_add_test(retrieval
     retrieval/d2_test.cpp
     retrieval/mu_distribution_test.cpp
     retrieval/ratio_distribution_test.cpp
+    retrieval/laplace_spectrum_test.cpp
     retrieval/store_test.cpp
     retrieval/evaluation_test.cpp
     retrieval/indexer_test.cpp

@@ -9,7 +9,7 @@
 "use strict";
 
 const $ = (id) => document.getElementById(id);
-const kDefaults = { strategy: "combined-d2-mu-ratio", top: "10", refine: "8", rotation: "table", mirror: "1" };
+const kDefaults = { strategy: "combined-d2-mu-ratio-spectrum", top: "10", refine: "8", rotation: "table", mirror: "1" };
 
 function readState() {
   const q = new URLSearchParams(window.location.search);

@@ -90,6 +90,7 @@ salient_add_module(NAME retrieval
     retrieval/d2.cpp
     retrieval/mu_distribution.cpp
     retrieval/ratio_distribution.cpp
+    retrieval/laplace_spectrum.cpp
     retrieval/store.cpp
     retrieval/evaluation.cpp
     retrieval/indexer.cpp
@@ -97,6 +98,7 @@ salient_add_module(NAME retrieval
     retrieval/synthetic.cpp
   DEPS decompose salience mesh
   PRIVATE_DEPS TBB::tbb CGAL::CGAL SQLite::SQLite3 PkgConfig::SODIUM
+    Spectra::Spectra
 )
 
 # The retrieval user interface over HTTP (cpp-httplib, Debian's

@@ -105,6 +105,14 @@ void index_query_and_evaluate(const std::string& rotation)
     EXPECT_EQ(fused["results"][0]["label"], "Four");
     EXPECT_GT(fused["results"][0]["score"].get<double>(), 0.0);
     EXPECT_LE(fused["results"][0]["score"].get<double>(), 1.0);
+    // the default strategy (with the query's spectrum) likewise
+    r = run_salient({"query", (dir / "query.off").string(), "--db", db,
+                     "--rotation", rotation, "--top", "2", "--json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json by_default = json::parse(r.out);
+    EXPECT_EQ(by_default["strategy"], "combined-d2-mu-ratio-spectrum");
+    ASSERT_EQ(by_default["results"].size(), 2U);
+    EXPECT_EQ(by_default["results"][0]["label"], "Four");
 
     // evaluation: JSON, CSV and SVG
     r = run_salient({"eval", "retrieval", "--db", db, "--strategies",
@@ -243,7 +251,8 @@ TEST(RetrievalCli, AKilledIndexRunResumesWithWholeModels)
         for (const retrieval::ModelRecord& m : r.load_all())
         {
             EXPECT_FALSE(m.parts.empty()) << m.path;
-            EXPECT_EQ(m.arrays.size(), 7U) << m.path;
+            // four descriptors, D2, mu, ratio and the spectrum
+            EXPECT_EQ(m.arrays.size(), 8U) << m.path;
         }
     }
     const ProgramResult r = run_salient({"index", (dir / "meshes").string(),

@@ -56,8 +56,9 @@ TEST(DescribeMesh, StarPartsLandOnTheSphereWithTheirSalience)
     }
     EXPECT_EQ(bodies, 1U);
     EXPECT_EQ(d.parts.size(), 4U);
-    // one descriptor per channel plus D2, mu and ratio, sorted by name
-    ASSERT_EQ(r.arrays.size(), kChannelCount + 3);
+    // one descriptor per channel plus D2, mu, ratio and the spectrum,
+    // sorted by name
+    ASSERT_EQ(r.arrays.size(), kChannelCount + 4);
     for (std::size_t i = 1; i < r.arrays.size(); ++i)
         EXPECT_LT(r.arrays[i - 1].name, r.arrays[i].name);
     for (const NamedArray& a : r.arrays)
@@ -82,6 +83,22 @@ TEST(DescribeMesh, StarPartsLandOnTheSphereWithTheirSalience)
             for (const float v : a.values)
                 sum += v;
             EXPECT_NEAR(sum, 1.0, 1e-5);
+        }
+        else if (a.name == kSpectrumArrayName)
+        {
+            // the eigenvalues, ascending, as computed
+            ASSERT_EQ(a.values.size(), kDefaultSpectrumEigenvalues);
+            ASSERT_EQ(d.spectrum.eigenvalues.size(), a.values.size());
+            for (std::size_t i = 0; i < a.values.size(); ++i)
+            {
+                EXPECT_FLOAT_EQ(a.values[i],
+                                static_cast<float>(d.spectrum.eigenvalues[i]));
+                if (i > 0)
+                {
+                    EXPECT_GE(a.values[i], a.values[i - 1]);
+                }
+            }
+            EXPECT_GT(a.values[0], 0.0F);
         }
         else
             EXPECT_EQ(a.values.size(), 20U * 8U * 8U) << a.name;
@@ -115,6 +132,9 @@ TEST(SettingsFingerprint, ChangesWithTheDescriptorSettings)
     EXPECT_NE(settings_fingerprint(a), settings_fingerprint(b));
     b = a;
     b.decomposition = decompose::DecompositionOptions::faithful();
+    EXPECT_NE(settings_fingerprint(a), settings_fingerprint(b));
+    b = a;
+    b.spectrum.eigenvalues = 20;
     EXPECT_NE(settings_fingerprint(a), settings_fingerprint(b));
 }
 

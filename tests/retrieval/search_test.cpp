@@ -83,6 +83,9 @@ SearchEntry configuration(int k, const Eigen::Matrix3d& R, std::int64_t id,
         for (double& v : *h)
             v /= sum;
     }
+    // Weyl-like eigenvalues, the k-th stretched
+    for (int i = 1; i <= 6; ++i)
+        e.spectrum.push_back(4.0 * M_PI * i * (i == k % 6 + 1 ? 1.3 : 1.0));
     return e;
 }
 
@@ -111,6 +114,13 @@ SearchEntry random_entry(Xoshiro256StarStar& rng, std::int64_t id)
             sum += v;
         for (double& v : *h)
             v /= sum;
+    }
+    // an ascending spectrum near Weyl's 4 pi i
+    double lambda = 0.0;
+    for (int i = 0; i < 5; ++i)
+    {
+        lambda += 4.0 * M_PI * (0.5 + own.next_double());
+        e.spectrum.push_back(lambda);
     }
     return e;
 }
@@ -175,7 +185,7 @@ TEST(SearchIndex, FloorsAndBoundsKeepTheExactTopKOfTableSearches)
         for (const Strategy s :
              {Strategy::Relation, Strategy::Protrusion, Strategy::Combined,
               Strategy::CombinedD2, Strategy::CombinedD2Mu,
-              Strategy::CombinedD2MuRatio})
+              Strategy::CombinedD2MuRatio, Strategy::CombinedD2MuRatioSpectrum})
         {
             SearchOptions with;
             with.strategy = s;
@@ -334,7 +344,8 @@ TEST_F(SearchIndexSlow, BoundsNeverChangeTheTopK)
          {RotationSearch::Table, RotationSearch::Accurate})
         for (const Strategy s :
              {Strategy::Relation, Strategy::Combined, Strategy::CombinedD2,
-              Strategy::CombinedD2Mu, Strategy::CombinedD2MuRatio})
+              Strategy::CombinedD2Mu, Strategy::CombinedD2MuRatio,
+              Strategy::CombinedD2MuRatioSpectrum})
         {
             SearchOptions with;
             with.strategy = s;
@@ -490,6 +501,14 @@ TEST(SearchIndex, FusedStrategiesWeighTermsByTheirMeanDissimilarity)
             l1 += std::abs(a[i] - b[i]);
         return 1.0 - l1 / 2.0;
     };
+    // exp(-mean |log(a_i / b_i)|), written out
+    const auto spectrum_score = [](const std::vector<double>& a,
+                                   const std::vector<double>& b) {
+        double sum = 0.0;
+        for (std::size_t i = 0; i < a.size(); ++i)
+            sum += std::abs(std::log(a[i] / b[i]));
+        return std::exp(-sum / static_cast<double>(a.size()));
+    };
     double d2_mean = 0.0;
     double mu_mean = 0.0;
     double pairs = 0.0;
@@ -568,7 +587,9 @@ TEST(SearchIndex, FusedStrategiesWeighTermsByTheirMeanDissimilarity)
                         w.combined * it->score +
                             w.d2 * score(entries[5].d2, e.d2) +
                             w.mu * score(entries[5].mu, e.mu) +
-                            w.ratio * score(entries[5].ratio, e.ratio),
+                            w.ratio * score(entries[5].ratio, e.ratio) +
+                            w.spectrum *
+                                spectrum_score(entries[5].spectrum, e.spectrum),
                         1e-9);
         }
     };
@@ -599,6 +620,55 @@ TEST(SearchIndex, FusedStrategiesWeighTermsByTheirMeanDissimilarity)
         three.ratio,
         (1.0 / ratio_mean) / (1.0 / d2_mean + 1.0 / mu_mean + 1.0 / ratio_mean),
         1e-12);
+
+    // with the spectrum: a quarter of the global descriptors' share each
+    double spectrum_mean = 0.0;
+    for (std::size_t i = 0; i < entries.size(); ++i)
+        for (std::size_t j = i + 1; j < entries.size(); ++j)
+            spectrum_mean +=
+                1.0 - spectrum_score(entries[i].spectrum, entries[j].spectrum);
+    spectrum_mean /= pairs;
+    o.strategy = Strategy::CombinedD2MuRatioSpectrum;
+    const FusionWeights five = index.fusion_weights(o);
+    EXPECT_NEAR(five.spectrum_mean, spectrum_mean, 1e-12);
+    const double uc = 0.5 / combined_mean;
+    const double ud = 0.125 / d2_mean;
+    const double um = 0.125 / mu_mean;
+    const double ur = 0.125 / ratio_mean;
+    const double us = 0.125 / spectrum_mean;
+    EXPECT_NEAR(five.spectrum, us / (uc + ud + um + ur + us), 1e-9);
+    EXPECT_NEAR(five.combined, uc / (uc + ud + um + ur + us), 1e-9);
+    EXPECT_NEAR(five.combined + five.d2 + five.mu + five.ratio + five.spectrum,
+                1.0, 1e-12);
+    expect_fused(index.query_entry(5, o), five);
+    o.strategy = Strategy::D2MuRatioSpectrum;
+    const FusionWeights four = index.fusion_weights(o);
+    EXPECT_EQ(four.combined, 0.0);
+    EXPECT_NEAR(
+        four.spectrum,
+        (1.0 / spectrum_mean) / (1.0 / d2_mean + 1.0 / mu_mean +
+                                 1.0 / ratio_mean + 1.0 / spectrum_mean),
+        1e-12);
+    const SearchResult by_four = index.query_entry(5, o);
+    for (const SearchMatch& m : by_four.matches)
+    {
+        const SearchEntry& e = entries[m.index];
+        EXPECT_NEAR(
+            m.score,
+            four.d2 * score(entries[5].d2, e.d2) +
+                four.mu * score(entries[5].mu, e.mu) +
+                four.ratio * score(entries[5].ratio, e.ratio) +
+                four.spectrum * spectrum_score(entries[5].spectrum, e.spectrum),
+            1e-12);
+    }
+    o.strategy = Strategy::Spectrum;
+    const SearchResult by_spectrum = index.query_entry(5, o);
+    for (const SearchMatch& m : by_spectrum.matches)
+        EXPECT_NEAR(
+            m.score,
+            spectrum_score(entries[5].spectrum, entries[m.index].spectrum),
+            1e-12);
+    EXPECT_EQ(h.spectrum, 0.0);  // combined-d2-mu-ratio reads none
 
     // weights are 0 where nothing is fused
     o.strategy = Strategy::CombinedD2;
@@ -632,6 +702,33 @@ TEST(SearchIndex, FusedStrategiesWeighTermsByTheirMeanDissimilarity)
     EXPECT_EQ(two.query_entry(0, d2mu).matches.size(), 1U);
     d2mu.strategy = Strategy::D2MuRatio;
     EXPECT_THROW((void)two.query_entry(0, d2mu), InputError);
+    // a spectrum that is missing, or not positive, is named
+    for (const double bad : {-1.0, 0.0})
+    {
+        SearchEntry no_spectrum = entries[1];
+        if (bad < 0.0)
+            no_spectrum.spectrum.clear();
+        else
+            no_spectrum.spectrum[2] = bad;
+        SearchIndex pair({.frequency = 3});
+        pair.add(entries[2]);
+        pair.add(no_spectrum);
+        SearchOptions sp;
+        sp.strategy = Strategy::D2MuRatioSpectrum;
+        try
+        {
+            (void)pair.query_entry(0, sp);
+            ADD_FAILURE() << "no error";
+        }
+        catch (const InputError& e)
+        {
+            EXPECT_NE(std::string(e.what()).find("no Laplace"),
+                      std::string::npos)
+                << e.what();
+        }
+        sp.strategy = Strategy::D2MuRatio;
+        EXPECT_EQ(pair.query_entry(0, sp).matches.size(), 1U);
+    }
 }
 
 TEST(SearchOptions, ValidatesAndNamesStrategies)
@@ -670,6 +767,7 @@ TEST(SearchSlow, StarsRetrieveTheirRotatedScaledAndRetriangulatedCopies)
         e.d2 = desc.d2.pdf;
         e.mu = desc.mu.pdf;
         e.ratio = desc.ratio.pdf;
+        e.spectrum = desc.spectrum.eigenvalues;
         index.add(std::move(e));
     }
     Xoshiro256StarStar rng(3);
@@ -678,8 +776,9 @@ TEST(SearchSlow, StarsRetrieveTheirRotatedScaledAndRetriangulatedCopies)
     // above the 3-limb one for the 3-limb query, a known weakness.
     SearchOptions o;
     o.top = 5;
-    for (const Strategy s : {Strategy::CombinedD2, Strategy::CombinedD2Mu,
-                             Strategy::CombinedD2MuRatio})
+    for (const Strategy s :
+         {Strategy::CombinedD2, Strategy::CombinedD2Mu,
+          Strategy::CombinedD2MuRatio, Strategy::CombinedD2MuRatioSpectrum})
         for (const int k : {3, 4, 5})
         {
             o.strategy = s;
@@ -694,6 +793,7 @@ TEST(SearchSlow, StarsRetrieveTheirRotatedScaledAndRetriangulatedCopies)
             q.d2 = desc.d2.pdf;
             q.mu = desc.mu.pdf;
             q.ratio = desc.ratio.pdf;
+            q.spectrum = desc.spectrum.eigenvalues;
             const SearchResult r = index.query(q, o);
             ASSERT_FALSE(r.matches.empty());
             EXPECT_EQ(index.entries()[r.matches[0].index].label,

@@ -87,6 +87,8 @@ TEST(WebRobustness, RandomQueriesGetWellFormedAnswers)
                                              "combined-d2",
                                              "combined-d2-mu",
                                              "combined-d2-mu-ratio",
+                                             "d2-mu-ratio-spectrum",
+                                             "combined-d2-mu-ratio-spectrum",
                                              "00000000000000000000000000000001",
                                              "accurate",
                                              "table",

@@ -71,6 +71,7 @@ void DescribeOptions::validate() const
     d2.validate();
     mu.validate();
     ratio.validate();
+    spectrum.validate();
 }
 
 std::string settings_fingerprint(const DescribeOptions& o)
@@ -99,6 +100,7 @@ std::string settings_fingerprint(const DescribeOptions& o)
          std::to_string(static_cast<int>(o.d2.normalization));
     s += ";mu=" + std::to_string(o.mu.bins) + "," + number(o.mu.range);
     s += ";ratio=" + std::to_string(o.ratio.bins) + "," + number(o.ratio.range);
+    s += ";spectrum=" + std::to_string(o.spectrum.eigenvalues);
     return s;
 }
 
@@ -251,15 +253,15 @@ ShapeDescription describe_mesh(const mesh::TriangleMesh& mesh,
     const auto t_d2 = Clock::now();
     out.d2 = compute_d2(mesh, options.d2);
     out.d2_seconds = seconds_since(t_d2);
-    const auto add_pdf = [&](std::string_view name,
-                             const std::vector<double>& pdf) {
+    const auto add_array = [&](std::string_view name,
+                               const std::vector<double>& pdf) {
         NamedArray a{std::string(name), {}};
         a.values.reserve(pdf.size());
         for (const double v : pdf)
             a.values.push_back(static_cast<float>(v));
         rec.arrays.push_back(std::move(a));
     };
-    add_pdf(kD2ArrayName, out.d2.pdf);
+    add_array(kD2ArrayName, out.d2.pdf);
 
     // beyond the seed: the distributions of the decomposition's mu and of
     // the geodesic / Euclidean ratios from its base faces
@@ -270,8 +272,14 @@ ShapeDescription describe_mesh(const mesh::TriangleMesh& mesh,
         compute_ratio_distribution(dual, dec.protrusion.base_faces,
                                    dec.protrusion.patch_areas, options.ratio);
     out.distribution_seconds = seconds_since(t_distributions);
-    add_pdf(kMuArrayName, out.mu.pdf);
-    add_pdf(kRatioArrayName, out.ratio.pdf);
+    add_array(kMuArrayName, out.mu.pdf);
+    add_array(kRatioArrayName, out.ratio.pdf);
+
+    // beyond the seed: the Laplace–Beltrami spectrum of the whole mesh
+    const auto t_spectrum = Clock::now();
+    out.spectrum = compute_laplace_spectrum(mesh, options.spectrum);
+    out.spectrum_seconds = seconds_since(t_spectrum);
+    add_array(kSpectrumArrayName, out.spectrum.eigenvalues);
     std::sort(rec.arrays.begin(), rec.arrays.end(),
               [](const NamedArray& a, const NamedArray& b) {
                   return a.name < b.name;

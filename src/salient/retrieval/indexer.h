@@ -23,6 +23,7 @@
 #include "salient/mesh/triangle_mesh.h"
 #include "salient/retrieval/d2.h"
 #include "salient/retrieval/descriptors.h"
+#include "salient/retrieval/laplace_spectrum.h"
 #include "salient/retrieval/mu_distribution.h"
 #include "salient/retrieval/ratio_distribution.h"
 #include "salient/retrieval/sphere_map.h"
@@ -33,8 +34,9 @@ namespace salient::retrieval {
 /// Version of what describe_mesh() computes. Part of the settings
 /// fingerprint, so a database indexed by an older pipeline is re-indexed
 /// rather than mixed with new descriptions. Version 2 added the mu
-/// distribution (kMuArrayName), 3 the ratio distribution (kRatioArrayName).
-inline constexpr int kDescriptionVersion = 3;
+/// distribution (kMuArrayName), 3 the ratio distribution (kRatioArrayName),
+/// 4 the Laplace–Beltrami spectrum (kSpectrumArrayName).
+inline constexpr int kDescriptionVersion = 4;
 
 /// Names of the arrays describe_mesh() stores (ModelRecord::arrays).
 inline constexpr std::string_view kD2ArrayName = "d2.pdf";
@@ -42,6 +44,9 @@ inline constexpr std::string_view kD2ArrayName = "d2.pdf";
 inline constexpr std::string_view kMuArrayName = "mu.pdf";
 /// The distribution of geodesic / Euclidean ratios (ratio_distribution.h).
 inline constexpr std::string_view kRatioArrayName = "ratio.pdf";
+/// The Laplace–Beltrami spectrum, area-normalised eigenvalues ascending
+/// (laplace_spectrum.h).
+inline constexpr std::string_view kSpectrumArrayName = "spectrum";
 /// "descriptor.<channel>" holds the eq. (3.1) values of one channel (graph
 /// spread, the seed's), one float per facet.
 [[nodiscard]] std::string descriptor_array_name(Channel channel);
@@ -58,6 +63,8 @@ struct DescribeOptions
     /// The ratio distribution, from the base faces of the decomposition's
     /// eq. (2.2).
     RatioDistributionOptions ratio{};
+    /// The Laplace–Beltrami spectrum of the mesh.
+    LaplaceSpectrumOptions spectrum{};
     /// Where a part sits on the sphere (§3.2.3 offers both).
     PartAnchor anchor = PartAnchor::Representative;
     /// Include the main body of each component as a part. Choice: yes; the
@@ -70,7 +77,8 @@ struct DescribeOptions
 };
 
 /// A short text identifying the settings that change a description
-/// (kDescriptionVersion, spread, sphere, D2, mu, ratio and anchor options,
+/// (kDescriptionVersion, spread, sphere, D2, mu, ratio, spectrum and anchor
+/// options,
 /// and the
 /// decomposition's defaults-or-faithful choice); the store keeps it as
 /// metadata "settings" and models indexed with other settings are redone.
@@ -100,7 +108,9 @@ struct ShapeDescription
     D2Histogram d2{};
     MuDistribution mu{};
     RatioDistribution ratio{};
+    LaplaceSpectrum spectrum{};
     double distribution_seconds = 0.0;  ///< mu and ratio distributions
+    double spectrum_seconds = 0.0;
     SphereMapStats sphere{};
     decompose::DecompositionTimings decomposition_timings{};
     double sphere_seconds = 0.0;

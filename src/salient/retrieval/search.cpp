@@ -18,25 +18,30 @@
 
 #include "salient/core/error.h"
 #include "salient/retrieval/indexer.h"
+#include "salient/retrieval/laplace_spectrum.h"
 #include "salient/retrieval/mu_distribution.h"
 #include "salient/retrieval/overlap_bound.h"
 
 namespace salient::retrieval {
 namespace {
 
-constexpr std::array<Strategy, 13> kStrategies = {Strategy::Relation,
-                                                  Strategy::Protrusion,
-                                                  Strategy::BoundaryStrength,
-                                                  Strategy::RelativeSize,
-                                                  Strategy::Combined,
-                                                  Strategy::D2,
-                                                  Strategy::CombinedD2,
-                                                  Strategy::Mu,
-                                                  Strategy::D2Mu,
-                                                  Strategy::CombinedD2Mu,
-                                                  Strategy::Ratio,
-                                                  Strategy::D2MuRatio,
-                                                  Strategy::CombinedD2MuRatio};
+constexpr std::array<Strategy, 16> kStrategies = {
+    Strategy::Relation,
+    Strategy::Protrusion,
+    Strategy::BoundaryStrength,
+    Strategy::RelativeSize,
+    Strategy::Combined,
+    Strategy::D2,
+    Strategy::CombinedD2,
+    Strategy::Mu,
+    Strategy::D2Mu,
+    Strategy::CombinedD2Mu,
+    Strategy::Ratio,
+    Strategy::D2MuRatio,
+    Strategy::CombinedD2MuRatio,
+    Strategy::Spectrum,
+    Strategy::D2MuRatioSpectrum,
+    Strategy::CombinedD2MuRatioSpectrum};
 
 // Exact evaluations are run in batches of this many candidates (in bound
 // order) between two checks of the stopping rule: enough to keep both
@@ -119,6 +124,12 @@ std::string_view to_string(Strategy s)
             return "d2-mu-ratio";
         case Strategy::CombinedD2MuRatio:
             return "combined-d2-mu-ratio";
+        case Strategy::Spectrum:
+            return "spectrum";
+        case Strategy::D2MuRatioSpectrum:
+            return "d2-mu-ratio-spectrum";
+        case Strategy::CombinedD2MuRatioSpectrum:
+            return "combined-d2-mu-ratio-spectrum";
     }
     return "unknown";
 }
@@ -126,7 +137,8 @@ std::string_view to_string(Strategy s)
 bool uses_rotation_search(Strategy s)
 {
     return s != Strategy::D2 && s != Strategy::Mu && s != Strategy::D2Mu &&
-           s != Strategy::Ratio && s != Strategy::D2MuRatio;
+           s != Strategy::Ratio && s != Strategy::D2MuRatio &&
+           s != Strategy::Spectrum && s != Strategy::D2MuRatioSpectrum;
 }
 
 std::optional<Strategy> strategy_from_string(std::string_view name)
@@ -169,6 +181,9 @@ struct SearchIndex::Prepared
     // overlap bounds (a candidate they rule out is never described)
     std::vector<std::uint32_t> part_facets{};
     std::array<std::vector<double>, kChannelCount> part_values{};
+    // the logarithms of the spectrum's eigenvalues (empty if it has none,
+    // or one that is not positive and finite)
+    std::vector<double> log_spectrum{};
 };
 
 namespace {
@@ -240,6 +255,7 @@ struct SearchIndex::Impl
         double d2 = 1.0;
         double mu = 1.0;
         double ratio = 1.0;
+        double spectrum = 1.0;
         std::array<tbb::collaborative_once_flag, 4> combined_once;
         std::array<double, 4> combined{1.0, 1.0, 1.0, 1.0};
     };
@@ -313,6 +329,15 @@ struct SearchIndex::Impl
             p.part_values[c] = std::move(graph.weights);
             p.exact_signature[c] = signatures.compute(
                 builder.build(e.parts, kChannels[c], Spread::Exact, anchor));
+        }
+        for (const double v : e.spectrum)
+        {
+            if (!(v > 0.0) || !std::isfinite(v))
+            {
+                p.log_spectrum.clear();
+                break;
+            }
+            p.log_spectrum.push_back(std::log(v));
         }
         return p;
     }
@@ -433,6 +458,7 @@ FusionWeights SearchIndex::fusion_weights(const SearchOptions& options) const
     double tc = 0.0;
     double tg = 0.0;
     bool with_ratio = false;
+    bool with_spectrum = false;
     switch (options.strategy)
     {
         case Strategy::D2Mu:
@@ -442,6 +468,11 @@ FusionWeights SearchIndex::fusion_weights(const SearchOptions& options) const
             tg = 1.0 / 3.0;
             with_ratio = true;
             break;
+        case Strategy::D2MuRatioSpectrum:
+            tg = 1.0 / 4.0;
+            with_ratio = true;
+            with_spectrum = true;
+            break;
         case Strategy::CombinedD2Mu:
             tc = 1.0 - options.d2_weight;
             tg = options.d2_weight / 2.0;
@@ -450,6 +481,12 @@ FusionWeights SearchIndex::fusion_weights(const SearchOptions& options) const
             tc = 1.0 - options.d2_weight;
             tg = options.d2_weight / 3.0;
             with_ratio = true;
+            break;
+        case Strategy::CombinedD2MuRatioSpectrum:
+            tc = 1.0 - options.d2_weight;
+            tg = options.d2_weight / 4.0;
+            with_ratio = true;
+            with_spectrum = true;
             break;
         default:
             return f;
@@ -476,10 +513,24 @@ FusionWeights SearchIndex::fusion_weights(const SearchOptions& options) const
         means.d2 = mean_of(&SearchEntry::d2);
         means.mu = mean_of(&SearchEntry::mu);
         means.ratio = mean_of(&SearchEntry::ratio);
+        double sum = 0.0;
+        std::size_t count = 0;
+        for (const auto& [i, j] : pairs)
+        {
+            const std::vector<double>& a = s.prepared[i].log_spectrum;
+            const std::vector<double>& b = s.prepared[j].log_spectrum;
+            if (!a.empty() && !b.empty())
+            {
+                sum += 1.0 - log_spectrum_similarity(a, b);
+                ++count;
+            }
+        }
+        means.spectrum = mean_or_one(sum, count);
     });
     f.d2_mean = means.d2;
     f.mu_mean = means.mu;
     f.ratio_mean = means.ratio;
+    f.spectrum_mean = means.spectrum;
     if (tc > 0.0)
     {
         const std::size_t key =
@@ -513,11 +564,13 @@ FusionWeights SearchIndex::fusion_weights(const SearchOptions& options) const
     const double wd = tg / f.d2_mean;
     const double wm = tg / f.mu_mean;
     const double wr = with_ratio ? tg / f.ratio_mean : 0.0;
-    const double total = wc + wd + wm + wr;
+    const double ws = with_spectrum ? tg / f.spectrum_mean : 0.0;
+    const double total = wc + wd + wm + wr + ws;
     f.combined = wc / total;
     f.d2 = wd / total;
     f.mu = wm / total;
     f.ratio = wr / total;
+    f.spectrum = ws / total;
     return f;
 }
 
@@ -545,6 +598,8 @@ SearchIndex SearchIndex::from_store(const ShapeStore& store,
                 e.mu.assign(a.values.begin(), a.values.end());
             else if (a.name == kRatioArrayName)
                 e.ratio.assign(a.values.begin(), a.values.end());
+            else if (a.name == kSpectrumArrayName)
+                e.spectrum.assign(a.values.begin(), a.values.end());
         }
         entries.push_back(std::move(e));
     }
@@ -792,13 +847,25 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
         &SearchEntry::ratio,
         "ratio distribution (a database indexed before it existed: run "
         "salient index again)");
+    const auto spectrum_of = [&](std::size_t i) {
+        const std::vector<double>& a = q.log_spectrum;
+        const std::vector<double>& b = s.prepared[i].log_spectrum;
+        if (a.empty() || b.empty())
+            throw InputError(
+                "model '" + s.entries[i].path +
+                "' or the query has no Laplace–Beltrami spectrum (a database "
+                "indexed before it existed: run salient index again)");
+        return log_spectrum_similarity(a, b);
+    };
     const FusionWeights fused = fusion_weights(options);
-    // the fused distributions' part of the score (terms of weight 0 are not
-    // read, so d2-mu needs no ratio distribution)
+    // the fused global descriptors' part of the score (terms of weight 0
+    // are not read, so d2-mu needs no ratio distribution)
     const auto distributions = [&](std::size_t i) {
         double g = fused.d2 * d2_of(i) + fused.mu * mu_of(i);
         if (fused.ratio > 0.0)
             g += fused.ratio * ratio_of(i);
+        if (fused.spectrum > 0.0)
+            g += fused.spectrum * spectrum_of(i);
         return g;
     };
     // The mean of the four channels; with a floor, each channel's search
@@ -914,8 +981,10 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
         case Strategy::D2:
         case Strategy::Mu:
         case Strategy::Ratio:
+        case Strategy::Spectrum:
         case Strategy::D2Mu:
         case Strategy::D2MuRatio:
+        case Strategy::D2MuRatioSpectrum:
         {
             // the distributions alone: scored directly, no bounds
             const auto global = [&](std::size_t i) {
@@ -925,6 +994,8 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
                     return mu_of(i);
                 if (options.strategy == Strategy::Ratio)
                     return ratio_of(i);
+                if (options.strategy == Strategy::Spectrum)
+                    return spectrum_of(i);
                 return distributions(i);
             };
             std::size_t ignored = 0;
@@ -936,6 +1007,7 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
         case Strategy::CombinedD2:
         case Strategy::CombinedD2Mu:
         case Strategy::CombinedD2MuRatio:
+        case Strategy::CombinedD2MuRatioSpectrum:
         {
             // score = wc Combined + g, g the weighted distributions
             const bool is_fused = options.strategy != Strategy::CombinedD2;

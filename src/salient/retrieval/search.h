@@ -73,11 +73,20 @@ enum class Strategy : std::uint8_t
     /// Beyond the seed: Combined, D2, mu and ratio fused, the three
     /// distributions together weighing w, the D2 weight.
     CombinedD2MuRatio,
+    /// Beyond the seed: the Laplace–Beltrami spectrum (laplace_spectrum.h),
+    /// spectrum_similarity().
+    Spectrum,
+    /// Beyond the seed: D2, mu, ratio and the spectrum fused (FusionWeights).
+    D2MuRatioSpectrum,
+    /// Beyond the seed: Combined, D2, mu, ratio and the spectrum fused, the
+    /// four global descriptors together weighing w, the D2 weight.
+    CombinedD2MuRatioSpectrum,
 };
 
 /// The strategy's command-line name: relation, protrusion, boundary, size,
 /// combined, d2, combined-d2, mu, d2-mu, combined-d2-mu, ratio, d2-mu-ratio,
-/// combined-d2-mu-ratio.
+/// combined-d2-mu-ratio, spectrum, d2-mu-ratio-spectrum,
+/// combined-d2-mu-ratio-spectrum.
 [[nodiscard]] std::string_view to_string(Strategy strategy);
 /// The strategy with that command-line name, if any.
 [[nodiscard]] std::optional<Strategy> strategy_from_string(
@@ -85,7 +94,8 @@ enum class Strategy : std::uint8_t
 /// Every strategy, in declaration order.
 [[nodiscard]] std::span<const Strategy> all_strategies();
 /// True for the strategies that search rotations (every one but D2, Mu,
-/// Ratio, D2Mu and D2MuRatio, which compare global distributions only).
+/// Ratio, Spectrum, D2Mu, D2MuRatio and D2MuRatioSpectrum, which compare
+/// global descriptors only).
 [[nodiscard]] bool uses_rotation_search(Strategy strategy);
 
 /// Which rotation search evaluates Similarity (eq. 3.3).
@@ -128,8 +138,9 @@ struct SearchOptions
     std::size_t top = kDefaultTopCount;  ///< results, >= 1
     /// m of §3.3.2, >= 1: coarse results the fine strategies re-rank.
     std::size_t refine = kDefaultFineCount;
-    /// Weight of D2 in CombinedD2, and of the distributions together in
-    /// CombinedD2Mu and CombinedD2MuRatio, [0, 1].
+    /// Weight of D2 in CombinedD2, and of the global descriptors together
+    /// in CombinedD2Mu, CombinedD2MuRatio and CombinedD2MuRatioSpectrum,
+    /// [0, 1].
     double d2_weight = kDefaultD2Weight;
     /// Skip candidates whose upper bound cannot reach the top (exact
     /// either way); false scores every model (for measuring the bound).
@@ -182,15 +193,16 @@ inline constexpr std::size_t kFusionDistributionPairs = 8192;
 inline constexpr std::size_t kFusionCombinedPairs = 256;
 
 /// The weights of the fused strategies (D2Mu, CombinedD2Mu, D2MuRatio,
-/// CombinedD2MuRatio), beyond the seed: their score is combined s_C +
-/// d2 s_D2 + mu s_mu + ratio s_ratio, with s the
+/// CombinedD2MuRatio, D2MuRatioSpectrum, CombinedD2MuRatioSpectrum), beyond
+/// the seed: their score is combined s_C + d2 s_D2 + mu s_mu + ratio
+/// s_ratio + spectrum s_spectrum, with s the
 /// terms' scores in [0, 1] and the weights summing to 1, so it is in
 /// [0, 1] too. Each term's dissimilarity 1 - s is divided by its mean m
 /// over pairs of the index's entries (kFusionDistributionPairs,
 /// kFusionCombinedPairs), so that a term whose values spread over a wide
 /// range does not drown one whose differences are small but telling:
 /// the weights are proportional to t / m, with t = 1 - w for Combined and
-/// w / n for each of the n distributions (w = SearchOptions::d2_weight;
+/// w / n for each of the n global descriptors (w = SearchOptions::d2_weight;
 /// 1 / n each without Combined). The means need no labels; they change as
 /// entries are added.
 struct FusionWeights
@@ -199,11 +211,13 @@ struct FusionWeights
     double d2 = 0.0;
     double mu = 0.0;
     double ratio = 0.0;
+    double spectrum = 0.0;
     /// The means m the weights came from (1 where no pair was available).
     double combined_mean = 1.0;
     double d2_mean = 1.0;
     double mu_mean = 1.0;
     double ratio_mean = 1.0;
+    double spectrum_mean = 1.0;
 };
 
 /// One model the index can rank.
@@ -218,6 +232,9 @@ struct SearchEntry
     std::vector<double> d2{};         ///< D2 PDF, empty if unknown
     std::vector<double> mu{};         ///< mu PDF, empty if unknown
     std::vector<double> ratio{};      ///< ratio PDF, empty if unknown
+    /// Laplace–Beltrami spectrum (LaplaceSpectrum::eigenvalues), empty if
+    /// unknown.
+    std::vector<double> spectrum{};
 };
 
 /// One ranked result.
@@ -226,7 +243,9 @@ struct SearchMatch
     std::size_t index = 0;  ///< into SearchIndex::entries()
     std::int64_t id = 0;
     /// The strategy's score, higher is better: a normalised similarity in
-    /// [0, 1] (SimilarityResult::normalized()), 1 - L1/2 for D2 and mu.
+    /// [0, 1] (SimilarityResult::normalized()), 1 - L1/2 for D2 and mu,
+    /// spectrum_similarity() for the spectrum, the weighted sum for the
+    /// fused strategies.
     double score = 0.0;
     /// The relation (coarse) score that admitted it to the fine stage;
     /// equal to `score` for single-stage strategies.
@@ -284,7 +303,7 @@ public:
     void add(std::vector<SearchEntry> entries);
 
     /// Every indexed model of a store (failed models are skipped), with
-    /// parts and D2 from the store.
+    /// parts, distributions and spectrum from the store.
     /// \param include_body [in] as DescribeOptions::include_body
     /// \throw StoreError if reading fails
     [[nodiscard]] static SearchIndex from_store(const ShapeStore& store,

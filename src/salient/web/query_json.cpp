@@ -22,7 +22,9 @@ SearchOptions QueryParameters::search_options() const
                              "' (relation, protrusion, boundary, size, "
                              "combined, d2, combined-d2, mu, d2-mu, "
                              "combined-d2-mu, ratio, d2-mu-ratio, "
-                             "combined-d2-mu-ratio)");
+                             "combined-d2-mu-ratio, spectrum, "
+                             "d2-mu-ratio-spectrum, "
+                             "combined-d2-mu-ratio-spectrum)");
     o.strategy = *s;
     if (rotation == "table" || rotation == "hybrid")
         o.rotation = RotationSearch::Table;
@@ -86,6 +88,7 @@ SearchEntry describe_query(const mesh::TriangleMesh& mesh,
     q.d2 = std::move(d.d2.pdf);
     q.mu = std::move(d.mu.pdf);
     q.ratio = std::move(d.ratio.pdf);
+    q.spectrum = std::move(d.spectrum.eigenvalues);
     return q;
 }
 

@@ -29,11 +29,13 @@ inline constexpr std::string_view kQuerySchema = "salient.query/1";
 struct QueryParameters
 {
     /// relation, protrusion, boundary, size, combined, d2, combined-d2, mu,
-    /// d2-mu, combined-d2-mu, ratio, d2-mu-ratio or combined-d2-mu-ratio
-    /// (retrieval::to_string(Strategy)). Choice: combined-d2-mu-ratio, the
-    /// best ranking measured on psb-dev and within the latency target with
-    /// the tables (docs/retrieval.md).
-    std::string strategy = "combined-d2-mu-ratio";
+    /// d2-mu, combined-d2-mu, ratio, d2-mu-ratio, combined-d2-mu-ratio,
+    /// spectrum, d2-mu-ratio-spectrum or combined-d2-mu-ratio-spectrum
+    /// (retrieval::to_string(Strategy)). Choice:
+    /// combined-d2-mu-ratio-spectrum, the best ranking measured on psb-dev
+    /// (FT, ST, DCG) and within the latency target with the tables
+    /// (docs/retrieval.md).
+    std::string strategy = "combined-d2-mu-ratio-spectrum";
     /// Rotation search of eq. (3.3): "table" (the seed's correspondence
     /// tables, eq. 3.4), "accurate", or "hybrid" (the tables, then the
     /// best `rerank` ranked again by the accurate search:
@@ -47,8 +49,8 @@ struct QueryParameters
     std::size_t top = retrieval::kDefaultTopCount;
     /// m of §3.3.2, >= 1: coarse results the fine strategies re-rank.
     std::size_t refine = retrieval::kDefaultFineCount;
-    /// Weight of D2 in combined-d2 (of the distributions together in
-    /// combined-d2-mu and combined-d2-mu-ratio), [0, 1].
+    /// Weight of D2 in combined-d2 (of the global descriptors together in
+    /// the other combined-d2-... strategies), [0, 1].
     double d2_weight = retrieval::kDefaultD2Weight;
 
     /// The search options these parameters name, validated.
