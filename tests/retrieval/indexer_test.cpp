@@ -112,6 +112,20 @@ TEST(DescribeMesh, StarPartsLandOnTheSphereWithTheirSalience)
                       0.2);
 }
 
+TEST(DescribeMesh, TheSpectrumBesideTheOtherStagesIsTheSameAsAfterThem)
+{
+    DescribeOptions o = fast_options();
+    const mesh::TriangleMesh m = star_with(3).mesh;
+    o.spectrum_beside = true;
+    const ShapeDescription beside = describe_mesh(m, o);
+    o.spectrum_beside = false;
+    const ShapeDescription after = describe_mesh(m, o);
+    EXPECT_EQ(beside.spectrum.eigenvalues, after.spectrum.eigenvalues);
+    EXPECT_EQ(beside.record.arrays, after.record.arrays);
+    // an execution choice, not a setting
+    EXPECT_EQ(settings_fingerprint(o), settings_fingerprint(fast_options()));
+}
+
 TEST(DescribeMesh, WithoutTheBodyOnlyLimbsAreDescribed)
 {
     DescribeOptions o = fast_options();

@@ -4,7 +4,8 @@
 // solver agreeing, invariance to rigid motion and scale, invariance to
 // bending a strip without stretching it (and not to stretching it),
 // components and debris, degenerate faces, determinism, the similarity,
-// and bad input.
+// and bad input. The LaplaceSpectrumSlow cases take several seconds under
+// the sanitizers and run in the Release pass only.
 #include "salient/retrieval/laplace_spectrum.h"
 
 #include <cmath>
@@ -75,7 +76,7 @@ TEST(LaplaceSpectrum, SphereHasTheSphericalHarmonicsEigenvalues)
     }
 }
 
-TEST(LaplaceSpectrum, DenseAndSparseSolversAgree)
+TEST(LaplaceSpectrumSlow, DenseAndSparseSolversAgree)
 {
     // 642 vertices: 8 eigenvalues go to Lanczos iteration, 400 to the
     // dense solver (it would need nearly every Lanczos vector)
@@ -96,7 +97,7 @@ TEST(LaplaceSpectrum, SmallMeshGivesEveryNonZeroEigenvalue)
         EXPECT_GT(v, 0.0);
 }
 
-TEST(LaplaceSpectrum, InvariantToRigidMotionAndScale)
+TEST(LaplaceSpectrumSlow, InvariantToRigidMotionAndScale)
 {
     const mesh::TriangleMesh m =
         shapes::make_shape("star", {.target_faces = 4000}).mesh;
@@ -113,7 +114,7 @@ TEST(LaplaceSpectrum, InvariantToRigidMotionAndScale)
     EXPECT_GT(spectrum_similarity(a.eigenvalues, b.eigenvalues), 1.0 - 1e-7);
 }
 
-TEST(LaplaceSpectrum, BendingWithoutStretchingKeepsTheSpectrum)
+TEST(LaplaceSpectrumSlow, BendingWithoutStretchingKeepsTheSpectrum)
 {
     // a pi x 1 strip rolled into a half cylinder of radius 1 is the same
     // surface intrinsically (edge lengths change by chord / arc, below
@@ -184,7 +185,7 @@ TEST(LaplaceSpectrum, DegenerateFacesAndUnusedVerticesAddNothing)
     expect_near_relative(s.eigenvalues, t.eigenvalues, 1e-7);
 }
 
-TEST(LaplaceSpectrum, IsDeterministic)
+TEST(LaplaceSpectrumSlow, IsDeterministic)
 {
     const mesh::TriangleMesh m =
         shapes::make_shape("animal", {.target_faces = 4000}).mesh;

@@ -6,6 +6,8 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <charconv>
@@ -178,14 +180,30 @@ DescribeOptions read_settings(const ShapeStore& store)
     return o;
 }
 
-ShapeDescription describe_mesh(const mesh::TriangleMesh& mesh,
-                               const DescribeOptions& options)
+namespace {
+
+ShapeDescription describe_isolated(const mesh::TriangleMesh& mesh,
+                                   const DescribeOptions& options)
 {
     options.validate();
     if (mesh.face_count() == 0)
         throw InputError("the mesh has no faces");
     ShapeDescription out;
     ModelRecord& rec = out.record;
+
+    // Beyond the seed: the Laplace–Beltrami spectrum of the whole mesh needs
+    // nothing of the other stages, so it may run beside them
+    // (DescribeOptions::spectrum_beside). Its exception reaches wait(); if
+    // another stage throws first, the group's destructor waits for it
+    // (declared after `out`, which it writes, so it ends first).
+    const auto spectrum = [&] {
+        const auto t_spectrum = Clock::now();
+        out.spectrum = compute_laplace_spectrum(mesh, options.spectrum);
+        out.spectrum_seconds = seconds_since(t_spectrum);
+    };
+    tbb::task_group spectrum_task;
+    if (options.spectrum_beside)
+        spectrum_task.run(spectrum);
 
     // statistics
     const mesh::Topology topology = mesh::build_topology(mesh);
@@ -275,16 +293,30 @@ ShapeDescription describe_mesh(const mesh::TriangleMesh& mesh,
     add_array(kMuArrayName, out.mu.pdf);
     add_array(kRatioArrayName, out.ratio.pdf);
 
-    // beyond the seed: the Laplace–Beltrami spectrum of the whole mesh
-    const auto t_spectrum = Clock::now();
-    out.spectrum = compute_laplace_spectrum(mesh, options.spectrum);
-    out.spectrum_seconds = seconds_since(t_spectrum);
+    if (options.spectrum_beside)
+        spectrum_task.wait();
+    else
+        spectrum();
     add_array(kSpectrumArrayName, out.spectrum.eigenvalues);
     std::sort(rec.arrays.begin(), rec.arrays.end(),
               [](const NamedArray& a, const NamedArray& b) {
                   return a.name < b.name;
               });
     return out;
+}
+
+}  // namespace
+
+ShapeDescription describe_mesh(const mesh::TriangleMesh& mesh,
+                               const DescribeOptions& options)
+{
+    // Choice: isolated, so that a thread waiting for this mesh's parallel
+    // work (the spectrum beside the decomposition, their parallel loops)
+    // takes no task of another mesh described at the same time, which
+    // would hold this one up until that task ended (measured with two
+    // workers: docs/performance.md).
+    return tbb::this_task_arena::isolate(
+        [&] { return describe_isolated(mesh, options); });
 }
 
 std::vector<SpherePart> sphere_parts(const ModelRecord& model,
@@ -334,6 +366,9 @@ IndexReport index_files(ShapeStore& store,
         options.jobs > 0
             ? options.jobs
             : static_cast<std::size_t>(tbb::info::default_concurrency());
+    DescribeOptions describe = options.describe;
+    if (jobs > 1 && files.size() > 1)
+        describe.spectrum_beside = false;
 
     // Choice: a TBB pipeline, serial in order at both ends, so files are
     // hashed and stored in input order (row ids and progress do not depend
@@ -393,8 +428,7 @@ IndexReport index_files(ShapeStore& store,
                             item->bytes, mesh::format_from_path(item->path),
                             item->path);
                         item->bytes = std::string();
-                        ShapeDescription d =
-                            describe_mesh(file.mesh, options.describe);
+                        ShapeDescription d = describe_mesh(file.mesh, describe);
                         item->record = std::move(d.record);
                     }
                     catch (const Error& e)

@@ -71,6 +71,13 @@ struct DescribeOptions
     /// body is where the limbs attach, so its position carries the
     /// relation of the limbs to it (Fig. 3.8(b) spreads every part).
     bool include_body = true;
+    /// Compute the spectrum beside the other stages rather than after them
+    /// (the same result either way; not part of the settings). Choice: yes
+    /// for one mesh described alone, which then keeps both cores busy
+    /// through the decomposition's serial stretches; index_files() turns it
+    /// off when it describes several meshes at once, where it only adds
+    /// contention (both measured in docs/performance.md).
+    bool spectrum_beside = true;
 
     /// \throw InvalidOptions naming the field and value out of range
     void validate() const;
