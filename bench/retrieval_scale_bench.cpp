@@ -173,7 +173,8 @@ int main(int argc, char** argv)
     bool distributions = false;
     app.add_flag("--distributions", distributions,
                  "Give every entry random one-bump D2, mu and ratio "
-                 "distributions (for the fused strategies)");
+                 "distributions and a random spectrum (for the fused "
+                 "strategies)");
     app.add_option("--overlap-candidates", overlap_candidates,
                    "SearchOptions::overlap_bound_candidates (0: always use "
                    "the overlap bounds; a number above N: never)");

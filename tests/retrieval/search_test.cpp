@@ -180,6 +180,7 @@ TEST(SearchIndex, FloorsAndBoundsKeepTheExactTopKOfTableSearches)
         entries.push_back(random_entry(rng, id));
     index.add(std::move(entries));
     std::size_t saved = 0;
+    std::size_t fused_ruled_out = 0;
     // with the overlap bounds of overlap_bound.h (0: always) and without
     for (const std::size_t overlap : {std::size_t{0}, SIZE_MAX})
         for (const Strategy s :
@@ -211,6 +212,8 @@ TEST(SearchIndex, FloorsAndBoundsKeepTheExactTopKOfTableSearches)
                         << " overlap " << overlap;
                 }
                 saved += b.exact_evaluations - a.exact_evaluations;
+                if (s == Strategy::CombinedD2MuRatioSpectrum)
+                    fused_ruled_out += a.overlap_rejections;
                 if (s == Strategy::Relation)
                 {
                     // the descriptors rebuilt on demand score as the query did
@@ -222,6 +225,8 @@ TEST(SearchIndex, FloorsAndBoundsKeepTheExactTopKOfTableSearches)
             }
         }
     EXPECT_GT(saved, 0U) << "the bounds rule out some models";
+    // the fused strategies rule some out by the relation overlap bound
+    EXPECT_GT(fused_ruled_out, 0U);
     // a query from outside the index, by the public entry point
     const SearchEntry outside = random_entry(rng, 99);
     SearchOptions opt;

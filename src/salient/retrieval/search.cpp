@@ -788,10 +788,13 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
                                                          : Spread::Exact);
     // The overlap bound of the relation channel, which the seed
     // strategies search over every candidate, when there are enough
-    // candidates to repay building it. Choice: not for the combined
-    // strategies, whose channel floors (what the mean still needs given
-    // the other channels' rank bounds) are too low for the bounds to rule
-    // much out: measured slower with them (docs/retrieval.md).
+    // candidates to repay building it. Choice: not for Combined alone,
+    // whose channel floors (what the mean still needs given the other
+    // channels' rank bounds) are too low for the bound to rule much out
+    // (10 000 synthetic entries: 3.3 s a query with it, 2.9 s without);
+    // for the combinations with the global descriptors, which set higher
+    // floors, it rules out about half the candidates before any search
+    // (100 000 entries: 1.6 s against 2.1 s; docs/retrieval.md).
     struct OverlapLease
     {
         const Impl& impl;
@@ -800,10 +803,8 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
     } relation_overlap{s};
     if (rot == RotationSearch::Table && options.use_bounds &&
         candidates.size() >= options.overlap_bound_candidates &&
-        (options.strategy == Strategy::Relation ||
-         options.strategy == Strategy::Protrusion ||
-         options.strategy == Strategy::BoundaryStrength ||
-         options.strategy == Strategy::RelativeSize))
+        uses_rotation_search(options.strategy) &&
+        options.strategy != Strategy::Combined)
     {
         relation_overlap.bound =
             s.take_overlap(qd.get(Channel::Relation, Spread::Graph), mir, 1);
@@ -888,6 +889,27 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
                     Impl::normalized_bound(q, s.prepared[i], kChannels[c], rot);
                 rest += bounds[c];
             }
+            // With the query's overlap bound of the relation channel, a
+            // candidate whose relation score cannot give the mean what it
+            // needs of it, given the other channels' bounds, is ruled out
+            // without a search (a walk of the bound's block maxima).
+            const TableOverlapBound* overlap = overlap_of(Channel::Relation);
+            if (overlap != nullptr)
+            {
+                const std::size_t rc = channel_index(Channel::Relation);
+                const double m =
+                    std::max(qd.get(Channel::Relation, Spread::Graph).mass,
+                             s.prepared[i].graph_signature[rc].mass);
+                const double need = count * floor - (rest - bounds[rc]) - 1e-9;
+                if (m > 0.0 && need > 0.0 &&
+                    !overlap->may_reach(s.prepared[i].part_facets,
+                                        s.prepared[i].part_values[rc],
+                                        need * m * (1.0 - kFloorMargin)))
+                {
+                    ruled_out.fetch_add(1, std::memory_order_relaxed);
+                    return -1.0;
+                }
+            }
             // Choice: the loosest bound first. Each exact score replaces a
             // bound, and the largest bounds tend to overstate their score
             // the most, so the later channels get the highest floors
@@ -907,8 +929,9 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
                 rest -= bounds[c];
                 channel_floor = count * floor - sum - rest - 1e-9;
             }
-            values[c] = s.normalized_similarity(
-                qd, i, kChannels[c], rot, mir, options.accurate, channel_floor);
+            values[c] = s.normalized_similarity(qd, i, kChannels[c], rot, mir,
+                                                options.accurate, channel_floor,
+                                                overlap_of(kChannels[c]));
             if (values[c] < channel_floor)
                 return -1.0;
             sum += values[c];

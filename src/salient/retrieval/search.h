@@ -158,8 +158,11 @@ struct SearchOptions
     /// this many candidates rule most of them out by the query's
     /// single-part overlap bound (overlap_bound.h) before any rotational
     /// search, and search the rest over the tables that may reach the
-    /// floor only; the results are the same either way. Not used by the
-    /// combined strategies (measured slower). 0 always, SIZE_MAX never.
+    /// floor only; the results are the same either way. The combinations
+    /// with the global descriptors (CombinedD2 and the fused ones) use it
+    /// for their relation channel, and rule out a candidate whose relation
+    /// score cannot give the mean what it needs; Combined alone does not
+    /// (measured slower). 0 always, SIZE_MAX never.
     std::size_t overlap_bound_candidates = kOverlapBoundCandidates;
     /// Beyond the seed: with RotationSearch::Table and M > 0, the table
     /// ranking's best M models are ranked again by the same strategy with
