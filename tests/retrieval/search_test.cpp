@@ -679,23 +679,28 @@ TEST(SearchIndex, FusedStrategiesWeighTermsByTheirMeanDissimilarity)
     o.strategy = Strategy::CombinedD2;
     EXPECT_EQ(index.fusion_weights(o).d2, 0.0);
 
+    // a query that fails with an InputError naming `what`
+    const auto expect_named = [](const SearchIndex& in, std::size_t q,
+                                 const SearchOptions& options,
+                                 const std::string& what) {
+        try
+        {
+            (void)in.query_entry(q, options);
+            ADD_FAILURE() << "no error";
+        }
+        catch (const InputError& e)
+        {
+            EXPECT_NE(std::string(e.what()).find(what), std::string::npos)
+                << e.what();
+        }
+    };
     // an entry without a mu distribution (an older database) is named
     SearchEntry old = entries[0];
     old.mu.clear();
     index.add(std::move(old));
     SearchOptions mu;
     mu.strategy = Strategy::Mu;
-    try
-    {
-        (void)index.query_entry(3, mu);
-        ADD_FAILURE() << "no error";
-    }
-    catch (const InputError& e)
-    {
-        EXPECT_NE(std::string(e.what()).find("no mu distribution"),
-                  std::string::npos)
-            << e.what();
-    }
+    expect_named(index, 3, mu, "no mu distribution");
     // d2-mu reads no ratio distribution; d2-mu-ratio needs one
     SearchEntry no_ratio = entries[1];
     no_ratio.ratio.clear();
@@ -720,17 +725,7 @@ TEST(SearchIndex, FusedStrategiesWeighTermsByTheirMeanDissimilarity)
         pair.add(no_spectrum);
         SearchOptions sp;
         sp.strategy = Strategy::D2MuRatioSpectrum;
-        try
-        {
-            (void)pair.query_entry(0, sp);
-            ADD_FAILURE() << "no error";
-        }
-        catch (const InputError& e)
-        {
-            EXPECT_NE(std::string(e.what()).find("no Laplace"),
-                      std::string::npos)
-                << e.what();
-        }
+        expect_named(pair, 0, sp, "no Laplace");
         sp.strategy = Strategy::D2MuRatio;
         EXPECT_EQ(pair.query_entry(0, sp).matches.size(), 1U);
     }
