@@ -192,24 +192,11 @@ int run_query(const QueryArgs& a, bool by_id)
 
 // ------------------------------------------------------- eval retrieval
 
-// Every strategy's name, comma-separated, in declaration order.
-std::string every_strategy()
-{
-    std::string out;
-    for (const Strategy s : all_strategies())
-    {
-        if (!out.empty())
-            out += ',';
-        out += to_string(s);
-    }
-    return out;
-}
-
 struct EvalArgs
 {
     std::string db;
     std::string labels;
-    std::string strategies = every_strategy();
+    std::string strategies = strategy_names(",");
     std::string rotation = "table";
     std::size_t rerank = kDefaultAccurateRerank;
     std::size_t refine = kDefaultFineCount;
@@ -411,11 +398,7 @@ Runner add_query_command(CLI::App& root)
         cmd->add_option("--id", a->id, "Query by a stored model's id");
     mesh->excludes(id);
     cmd->add_option("--db", a->db, "Database file")->required();
-    cmd->add_option("--strategy", a->strategy,
-                    "relation, protrusion, boundary, size, combined, d2, "
-                    "combined-d2, mu, d2-mu, combined-d2-mu, ratio, "
-                    "d2-mu-ratio, combined-d2-mu-ratio, spectrum, "
-                    "d2-mu-ratio-spectrum or combined-d2-mu-ratio-spectrum")
+    cmd->add_option("--strategy", a->strategy, "One of " + strategy_names(", "))
         ->capture_default_str();
     cmd->add_option("--rotation", a->rotation,
                     "Rotation search: table (the seed's), accurate, or "

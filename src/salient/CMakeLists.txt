@@ -98,7 +98,7 @@ salient_add_module(NAME retrieval
     retrieval/synthetic.cpp
   DEPS decompose salience mesh
   PRIVATE_DEPS TBB::tbb CGAL::CGAL SQLite::SQLite3 PkgConfig::SODIUM
-    Spectra::Spectra
+    Spectra::Spectra Boost::headers
 )
 
 # The retrieval user interface over HTTP (cpp-httplib, Debian's

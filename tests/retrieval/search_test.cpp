@@ -739,8 +739,13 @@ TEST(SearchOptions, ValidatesAndNamesStrategies)
     o = {};
     o.d2_weight = 1.5;
     EXPECT_THROW(o.validate(), InvalidOptions);
+    std::string names;
     for (const Strategy s : all_strategies())
+    {
         EXPECT_EQ(strategy_from_string(to_string(s)), s);
+        names += (names.empty() ? "" : ", ") + std::string(to_string(s));
+    }
+    EXPECT_EQ(strategy_names(", "), names);
     EXPECT_FALSE(strategy_from_string("nope").has_value());
 }
 

@@ -85,10 +85,9 @@ struct DescribeOptions
 
 /// A short text identifying the settings that change a description
 /// (kDescriptionVersion, spread, sphere, D2, mu, ratio, spectrum and anchor
-/// options,
-/// and the
-/// decomposition's defaults-or-faithful choice); the store keeps it as
-/// metadata "settings" and models indexed with other settings are redone.
+/// options, and the decomposition's defaults-or-faithful choice); the store
+/// keeps it as metadata "settings" and models indexed with other settings
+/// are redone.
 [[nodiscard]] std::string settings_fingerprint(const DescribeOptions& options);
 
 /// Records the settings in the store's metadata ("settings" fingerprint and

@@ -14,6 +14,7 @@
 #include <Eigen/QR>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
+#include <boost/pending/disjoint_sets.hpp>
 #include <Spectra/SymEigsShiftSolver.h>
 
 #include "salient/core/error.h"
@@ -74,17 +75,6 @@ private:
     Eigen::SimplicialLDLT<SparseMatrix> factor_;
 };
 
-/// Union-find over vertex indices, path halving.
-std::size_t find_root(std::vector<std::size_t>& parent, std::size_t v)
-{
-    while (parent[v] != v)
-    {
-        parent[v] = parent[parent[v]];
-        v = parent[v];
-    }
-    return v;
-}
-
 /// Uniform numbers in [-1, 1) from a fixed seed, the same on every platform.
 Eigen::MatrixXd random_block(Eigen::Index rows, Eigen::Index cols,
                              std::uint64_t seed)
@@ -113,7 +103,7 @@ Eigen::MatrixXd random_block(Eigen::Index rows, Eigen::Index cols,
 /// until one finds nothing. A skipped eigenvalue far below the largest
 /// kept converges in a few passes; one just below it may not, but then
 /// taking the next one instead moves the values by about 1 / i.
-/// Measured: docs/performance.md.
+/// Measured: docs/retrieval.md.
 Eigen::VectorXd lanczos_eigenvalues(const SparseMatrix& s, Eigen::Index wanted,
                                     double area)
 {
@@ -231,8 +221,7 @@ LaplaceSpectrum compute_laplace_spectrum(const mesh::TriangleMesh& mesh,
     };
     std::vector<Face> faces;
     faces.reserve(mesh.face_count());
-    std::vector<std::size_t> parent(nv);
-    std::iota(parent.begin(), parent.end(), std::size_t{0});
+    boost::disjoint_sets_with_storage<> components(nv);
     for (const mesh::Triangle& t : mesh.faces)
     {
         Face f{{t[0].value(), t[1].value(), t[2].value()}, {}, 0.0};
@@ -252,18 +241,14 @@ LaplaceSpectrum compute_laplace_spectrum(const mesh::TriangleMesh& mesh,
                 break;
             }
             f.cot[c] = u.dot(w) / cross;
-            f.area = 0.5 * cross;
+            if (c == 0)
+                f.area = 0.5 * cross;
         }
         if (degenerate)
             continue;
         faces.push_back(f);
-        const std::size_t r0 = find_root(parent, f.v[0]);
-        for (std::size_t c = 1; c < 3; ++c)
-        {
-            const std::size_t r = find_root(parent, f.v[c]);
-            if (r != r0)
-                parent[r] = r0;
-        }
+        components.union_set(f.v[0], f.v[1]);
+        components.union_set(f.v[0], f.v[2]);
     }
     if (faces.empty())
         throw InputError(
@@ -274,7 +259,7 @@ LaplaceSpectrum compute_laplace_spectrum(const mesh::TriangleMesh& mesh,
     double total_area = 0.0;
     for (const Face& f : faces)
     {
-        component_area[find_root(parent, f.v[0])] += f.area;
+        component_area[components.find_set(f.v[0])] += f.area;
         total_area += f.area;
     }
     LaplaceSpectrum out;
@@ -282,7 +267,7 @@ LaplaceSpectrum compute_laplace_spectrum(const mesh::TriangleMesh& mesh,
     double kept_area = 0.0;
     for (std::size_t v = 0; v < nv; ++v)
     {
-        if (parent[v] != v || component_area[v] <= 0.0)
+        if (components.find_set(v) != v || component_area[v] <= 0.0)
             continue;
         if (component_area[v] >= kSpectrumMinComponentShare * total_area)
         {
@@ -300,7 +285,7 @@ LaplaceSpectrum compute_laplace_spectrum(const mesh::TriangleMesh& mesh,
     std::vector<double> mass(nv, 0.0);
     for (const Face& f : faces)
     {
-        if (!kept[find_root(parent, f.v[0])])
+        if (!kept[components.find_set(f.v[0])])
             continue;
         for (const std::size_t v : f.v)
             mass[v] += f.area / 3.0;

@@ -154,6 +154,18 @@ std::span<const Strategy> all_strategies()
     return kStrategies;
 }
 
+std::string strategy_names(std::string_view separator)
+{
+    std::string out;
+    for (const Strategy s : kStrategies)
+    {
+        if (!out.empty())
+            out += separator;
+        out += to_string(s);
+    }
+    return out;
+}
+
 void SearchOptions::validate() const
 {
     if (top < 1)

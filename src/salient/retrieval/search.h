@@ -93,6 +93,9 @@ enum class Strategy : std::uint8_t
     std::string_view name);
 /// Every strategy, in declaration order.
 [[nodiscard]] std::span<const Strategy> all_strategies();
+/// Every strategy's command-line name, in declaration order, joined by
+/// `separator` (for option defaults, help and error messages).
+[[nodiscard]] std::string strategy_names(std::string_view separator);
 /// True for the strategies that search rotations (every one but D2, Mu,
 /// Ratio, Spectrum, D2Mu, D2MuRatio and D2MuRatioSpectrum, which compare
 /// global descriptors only).

@@ -18,13 +18,8 @@ SearchOptions QueryParameters::search_options() const
     SearchOptions o;
     const std::optional<Strategy> s = strategy_from_string(strategy);
     if (!s)
-        throw InvalidOptions("unknown strategy '" + strategy +
-                             "' (relation, protrusion, boundary, size, "
-                             "combined, d2, combined-d2, mu, d2-mu, "
-                             "combined-d2-mu, ratio, d2-mu-ratio, "
-                             "combined-d2-mu-ratio, spectrum, "
-                             "d2-mu-ratio-spectrum, "
-                             "combined-d2-mu-ratio-spectrum)");
+        throw InvalidOptions("unknown strategy '" + strategy + "' (" +
+                             strategy_names(", ") + ")");
     o.strategy = *s;
     if (rotation == "table" || rotation == "hybrid")
         o.rotation = RotationSearch::Table;
