@@ -52,6 +52,7 @@
 #include "salient/retrieval/descriptors.h"
 #include "salient/retrieval/laplace_spectrum.h"
 #include "salient/retrieval/mu_distribution.h"
+#include "salient/retrieval/overlap_bound.h"
 #include "salient/retrieval/ratio_distribution.h"
 #include "salient/retrieval/similarity.h"
 #include "salient/salience/protrusion.h"
@@ -252,6 +253,49 @@ void bm_upper_bound(benchmark::State& state)
     }
 }
 BENCHMARK(bm_upper_bound);
+
+// A query's TableOverlapBound (n = 8, mirror images, one value level) of a
+// shape of k parts, the memory reused as SearchIndex reuses it.
+void bm_overlap_assign(benchmark::State& state)
+{
+    Xoshiro256StarStar rng(8);
+    const int k = static_cast<int>(state.range(0));
+    const Descriptor a = builder8().build(random_parts(rng, k),
+                                          Channel::Protrusion, Spread::Graph);
+    TableOverlapBound bound(tables8(), builder8(), a, Mirroring::Include);
+    for (auto _ : state)
+    {
+        bound.assign(a);
+        benchmark::DoNotOptimize(bound.has_query());
+    }
+}
+BENCHMARK(bm_overlap_assign)
+    ->Arg(6)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// TableOverlapBound::upper_bound (the best table's bound) of 64 shapes of
+// 1 to 8 parts against one query of 6.
+void bm_overlap_upper_bound(benchmark::State& state)
+{
+    Xoshiro256StarStar rng(9);
+    const Descriptor a = builder8().build(random_parts(rng, 6),
+                                          Channel::Protrusion, Spread::Graph);
+    const TableOverlapBound bound(tables8(), builder8(), a, Mirroring::Include);
+    std::vector<Descriptor> b;
+    b.reserve(64);
+    for (int i = 0; i < 64; ++i)
+        b.push_back(builder8().build(random_parts(rng, 1 + i % 8),
+                                     Channel::Protrusion, Spread::Graph));
+    std::size_t i = 0;
+    for (auto _ : state)
+    {
+        const Descriptor& d = b[i & 63U];
+        benchmark::DoNotOptimize(bound.upper_bound(d.facets, d.weights));
+        ++i;
+    }
+}
+BENCHMARK(bm_overlap_upper_bound)->Unit(benchmark::kMicrosecond);
 
 void bm_d2(benchmark::State& state)
 {

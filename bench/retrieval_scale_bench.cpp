@@ -16,6 +16,7 @@
 //   retrieval_scale_bench [--entries N] [--queries Q] [--check-entries M]
 //                         [--seed S] [--strategy NAME] [--prefilter K,...]
 //                         [--overlap-candidates N] [--distributions]
+//                         [--salience-overlap-candidates N]
 // (M >= N checks against an exhaustive scoring of the whole database).
 #include <algorithm>
 #include <cmath>
@@ -159,6 +160,7 @@ int main(int argc, char** argv)
     std::string salience = "protrusion";
     std::vector<std::size_t> prefilters = {1000, 3000};
     std::size_t overlap_candidates = kOverlapBoundCandidates;
+    std::size_t salience_candidates = kSalienceOverlapCandidates;
     app.add_option("--entries", entries, "Database size N");
     app.add_option("--prefilter", prefilters,
                    "Approximate pre-filter sizes to measure against the exact "
@@ -178,6 +180,10 @@ int main(int argc, char** argv)
     app.add_option("--overlap-candidates", overlap_candidates,
                    "SearchOptions::overlap_bound_candidates (0: always use "
                    "the overlap bounds; a number above N: never)");
+    app.add_option("--salience-overlap-candidates", salience_candidates,
+                   "SearchOptions::salience_overlap_candidates (0: always "
+                   "build the salience channels' overlap bounds for the "
+                   "combined strategies; a number above N: never)");
     CLI11_PARSE(app, argc, argv);
     const std::optional<Strategy> fine = strategy_from_string(salience);
     if (!fine)
@@ -216,6 +222,7 @@ int main(int argc, char** argv)
     options.rotation = RotationSearch::Table;
     options.top = kDefaultTopCount;
     options.overlap_bound_candidates = overlap_candidates;
+    options.salience_overlap_candidates = salience_candidates;
     // the tables are built by the first Table-mode query, before the timed
     // ones
     options.strategy = Strategy::Relation;

@@ -133,11 +133,26 @@ TEST(TableOverlapBound, NoTableScoresAboveItsBound)
                           !keys.empty())
                     << what;
             }
-            // above the largest bound nothing reaches
+            // above the largest bound nothing reaches, and at it a key
+            // does (the branch and bound finds the largest key's bound)
             const double top = bound.upper_bound(b.facets, b.weights);
             EXPECT_FALSE(
                 bound.may_reach(b.facets, b.weights, top * 1.001 + 1e-9))
                 << what;
+            EXPECT_TRUE(bound.may_reach(b.facets, b.weights, top)) << what;
+            // with a cap: the maximum itself at or below the cap, else a
+            // value between the cap and the maximum
+            EXPECT_EQ(bound.upper_bound(b.facets, b.weights, top), top) << what;
+            EXPECT_EQ(bound.upper_bound(b.facets, b.weights, 2.0 * top + 1.0),
+                      top)
+                << what;
+            for (const double f : {0.0, 0.3, 0.9})
+            {
+                const double got =
+                    bound.upper_bound(b.facets, b.weights, f * top);
+                EXPECT_GE(got, f * top) << what;
+                EXPECT_LE(got, top) << what;
+            }
         }
     }
 }

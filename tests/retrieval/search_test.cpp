@@ -180,9 +180,17 @@ TEST(SearchIndex, FloorsAndBoundsKeepTheExactTopKOfTableSearches)
         entries.push_back(random_entry(rng, id));
     index.add(std::move(entries));
     std::size_t saved = 0;
+    // candidates ruled out by the overlap bounds: the fused strategy with
+    // the relation channel's bound alone and with all four, Combined
     std::size_t fused_ruled_out = 0;
-    // with the overlap bounds of overlap_bound.h (0: always) and without
-    for (const std::size_t overlap : {std::size_t{0}, SIZE_MAX})
+    std::size_t fused_four_ruled_out = 0;
+    std::size_t combined_ruled_out = 0;
+    // with the overlap bounds of overlap_bound.h (0: always) and without,
+    // and the salience channels' bounds of the fused strategies likewise
+    for (const auto& [overlap, salience] :
+         {std::pair{std::size_t{0}, SIZE_MAX},
+          std::pair{std::size_t{0}, std::size_t{0}},
+          std::pair{SIZE_MAX, SIZE_MAX}})
         for (const Strategy s :
              {Strategy::Relation, Strategy::Protrusion, Strategy::Combined,
               Strategy::CombinedD2, Strategy::CombinedD2Mu,
@@ -194,6 +202,7 @@ TEST(SearchIndex, FloorsAndBoundsKeepTheExactTopKOfTableSearches)
             with.top = 3;
             with.refine = 3;
             with.overlap_bound_candidates = overlap;
+            with.salience_overlap_candidates = salience;
             SearchOptions without = with;
             without.use_bounds = false;
             for (std::size_t q = 0; q < index.size(); q += 8)
@@ -206,14 +215,17 @@ TEST(SearchIndex, FloorsAndBoundsKeepTheExactTopKOfTableSearches)
                 {
                     EXPECT_EQ(a.matches[i].index, b.matches[i].index)
                         << to_string(s) << " q " << q << " rank " << i
-                        << " overlap " << overlap;
+                        << " overlap " << overlap << " salience " << salience;
                     EXPECT_EQ(a.matches[i].score, b.matches[i].score)
                         << to_string(s) << " q " << q << " rank " << i
-                        << " overlap " << overlap;
+                        << " overlap " << overlap << " salience " << salience;
                 }
                 saved += b.exact_evaluations - a.exact_evaluations;
                 if (s == Strategy::CombinedD2MuRatioSpectrum)
-                    fused_ruled_out += a.overlap_rejections;
+                    (salience == 0 ? fused_four_ruled_out : fused_ruled_out) +=
+                        a.overlap_rejections;
+                if (s == Strategy::Combined)
+                    combined_ruled_out += a.overlap_rejections;
                 if (s == Strategy::Relation)
                 {
                     // the descriptors rebuilt on demand score as the query did
@@ -225,8 +237,13 @@ TEST(SearchIndex, FloorsAndBoundsKeepTheExactTopKOfTableSearches)
             }
         }
     EXPECT_GT(saved, 0U) << "the bounds rule out some models";
-    // the fused strategies rule some out by the relation overlap bound
+    // the fused strategies rule some out by the relation overlap bound,
+    // more with the salience channels' too (the same candidates are scored
+    // in the same order, and each first meets the relation's), and so does
+    // Combined with its four
     EXPECT_GT(fused_ruled_out, 0U);
+    EXPECT_GT(fused_four_ruled_out, fused_ruled_out);
+    EXPECT_GT(combined_ruled_out, 0U);
     // a query from outside the index, by the public entry point
     const SearchEntry outside = random_entry(rng, 99);
     SearchOptions opt;

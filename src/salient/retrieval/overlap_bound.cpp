@@ -272,13 +272,15 @@ void TableOverlapBound::assign(const Descriptor& a)
             const double slack =
                 1.0 + 2.0 * static_cast<double>(nbr.size() + 1) * kFloatUnit +
                 kRowExtraSlack;
+            // out * slack, rounded up: a float factor of at least
+            // slack (1 + 2^-22) makes up for the product's rounding
+            // (at most 2^-24 relative), and vectorises where a nextafter
+            // per entry did not
+            const float factor =
+                std::nextafter(static_cast<float>(slack * (1.0 + 0x1p-22)),
+                               std::numeric_limits<float>::infinity());
             for (std::size_t j = 0; j < width; ++j)
-            {
-                if (out[j] > 0.0F)
-                    out[j] = std::nextafter(
-                        static_cast<float>(static_cast<double>(out[j]) * slack),
-                        std::numeric_limits<float>::infinity());
-            }
+                out[j] *= factor;
             const float* k_row = k_.data() + row * slots;
             float* fine = fine_max_.data() + row * fine_count;
             for (std::uint32_t b = first_fine; b < last_fine; ++b)
@@ -329,6 +331,41 @@ double TableOverlapBound::gather_rows(std::span<const std::uint32_t> facets,
     return 1.0 + 2.0 * static_cast<double>(rows.size() + 1) * kFloatUnit;
 }
 
+const std::vector<float>& TableOverlapBound::coarse_sums(
+    std::span<const std::size_t> rows) const
+{
+    const std::size_t coarse_count = coarse_offsets_.size() - 1;
+    std::vector<float>& sums = t_coarse_sums;
+    sums.assign(coarse_count, 0.0F);
+    for (const std::size_t r : rows)
+    {
+        const float* __restrict in = coarse_max_.data() + r * coarse_count;
+        float* __restrict out = sums.data();
+        for (std::size_t b = 0; b < coarse_count; ++b)
+            out[b] += in[b];
+    }
+    return sums;
+}
+
+float TableOverlapBound::fine_block_sum(std::span<const std::size_t> rows,
+                                        std::uint32_t block) const
+{
+    const std::size_t fine_count = fine_offsets_.size() - 1;
+    float sum = 0.0F;
+    for (const std::size_t r : rows)
+        sum += fine_max_[r * fine_count + block];
+    return sum;
+}
+
+float TableOverlapBound::slot_sum(std::span<const std::size_t> rows,
+                                  std::uint32_t slot) const
+{
+    float sum = 0.0F;
+    for (const std::size_t r : rows)
+        sum += k_[r * key_count_ + slot];
+    return sum;
+}
+
 template <typename Visit>
 void TableOverlapBound::visit_reaching(std::span<const std::size_t> rows,
                                        double slack, double floor,
@@ -343,17 +380,8 @@ void TableOverlapBound::visit_reaching(std::span<const std::size_t> rows,
                     return;
         return;
     }
-    const std::size_t fine_count = fine_offsets_.size() - 1;
     const std::size_t coarse_count = coarse_offsets_.size() - 1;
-    std::vector<float>& sums = t_coarse_sums;
-    sums.assign(coarse_count, 0.0F);
-    for (const std::size_t r : rows)
-    {
-        const float* __restrict in = coarse_max_.data() + r * coarse_count;
-        float* __restrict out = sums.data();
-        for (std::size_t b = 0; b < coarse_count; ++b)
-            out[b] += in[b];
-    }
+    const std::vector<float>& sums = coarse_sums(rows);
     const auto reaches = [&](float sum) {
         return static_cast<double>(sum) * slack >= floor;
     };
@@ -364,17 +392,13 @@ void TableOverlapBound::visit_reaching(std::span<const std::size_t> rows,
         for (std::uint32_t fb = coarse_offsets_[cb];
              fb < coarse_offsets_[cb + 1]; ++fb)
         {
-            float fine_sum = 0.0F;
-            for (const std::size_t r : rows)
-                fine_sum += fine_max_[r * fine_count + fb];
+            const float fine_sum = fine_block_sum(rows, fb);
             if (!reaches(fine_sum))
                 continue;
             for (std::uint32_t slot = fine_offsets_[fb];
                  slot < fine_offsets_[fb + 1]; ++slot)
             {
-                float sum = 0.0F;
-                for (const std::size_t r : rows)
-                    sum += k_[r * key_count_ + slot];
+                const float sum = slot_sum(rows, slot);
                 if (reaches(sum) && !visit(slot))
                     return;
             }
@@ -383,19 +407,46 @@ void TableOverlapBound::visit_reaching(std::span<const std::size_t> rows,
 }
 
 double TableOverlapBound::upper_bound(std::span<const std::uint32_t> facets,
-                                      std::span<const double> values) const
+                                      std::span<const double> values,
+                                      double cap) const
 {
-    std::vector<std::size_t> rows;
+    thread_local std::vector<std::size_t> rows;
     const double slack = gather_rows(facets, values, rows);
-    double best = 0.0;
-    for (std::size_t slot = 0; slot < key_count_; ++slot)
-    {
-        float sum = 0.0F;
-        for (const std::size_t r : rows)
-            sum += k_[r * key_count_ + slot];
-        best = std::max(best, static_cast<double>(sum) * slack);
-    }
-    return best;
+    if (rows.empty())
+        return 0.0;
+    // Branch and bound over the blocks: the coarse block of the largest
+    // sum of maxima first, for a good lower bound of the maximum, then
+    // every block whose sum of maxima exceeds the best so far, until the
+    // best reaches the cap. The slots' sums are those of a scan of every
+    // slot (the same float sums in the same order), so the maximum is too.
+    const std::size_t coarse_count = coarse_offsets_.size() - 1;
+    const std::vector<float>& sums = coarse_sums(rows);
+    float best = 0.0F;
+    const auto reached = [&] {
+        return static_cast<double>(best) * slack >= cap;
+    };
+    const auto descend = [&](std::size_t cb) {
+        for (std::uint32_t fb = coarse_offsets_[cb];
+             fb < coarse_offsets_[cb + 1]; ++fb)
+        {
+            const float fine_sum = fine_block_sum(rows, fb);
+            if (!(fine_sum > best))
+                continue;
+            for (std::uint32_t slot = fine_offsets_[fb];
+                 slot < fine_offsets_[fb + 1]; ++slot)
+            {
+                const float sum = slot_sum(rows, slot);
+                best = std::max(best, sum);
+            }
+        }
+    };
+    const auto first = static_cast<std::size_t>(
+        std::max_element(sums.begin(), sums.end()) - sums.begin());
+    descend(first);
+    for (std::size_t cb = 0; cb < coarse_count && !reached(); ++cb)
+        if (cb != first && sums[cb] > best)
+            descend(cb);
+    return static_cast<double>(best) * slack;
 }
 
 bool TableOverlapBound::may_reach(std::span<const std::uint32_t> facets,

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -41,7 +42,8 @@ inline constexpr int kMaxOverlapLevels = 16;
 /// The query builds K for every facet g, table and value level (part values
 /// round up to the next of `value_levels` levels; relation descriptors, all
 /// V = 1, need one): 1280 x 7680 floats per level at n = 8 (39 MB), about
-/// 40 ms with both cores (once the memory is there; assign() reuses it).
+/// 26 to 34 ms with both cores (once the memory is there; assign() reuses
+/// it).
 /// Block maxima over groups of 16 and 4 tables whose reference facets are
 /// near one another (same spin) let a candidate be ruled out, or its
 /// reaching tables listed, in about 9 microseconds. Thread-safe for
@@ -82,10 +84,15 @@ public:
 
     /// max over keys of the bound for a B with parts on `facets` with
     /// values `values` (a Descriptor's facets and weights): >= the table
-    /// search's Similarity of A and any such B.
+    /// search's Similarity of A and any such B. With a finite `cap`, the
+    /// search for the maximum stops once it is known to reach the cap and
+    /// returns a value >= cap that the maximum reaches (for a caller that
+    /// has a bound of its own of `cap`); below the cap, the maximum itself.
+    /// A branch and bound over the block maxima: a few microseconds.
     /// \pre facets.size() == values.size(), facets < facet_count
-    [[nodiscard]] double upper_bound(std::span<const std::uint32_t> facets,
-                                     std::span<const double> values) const;
+    [[nodiscard]] double upper_bound(
+        std::span<const std::uint32_t> facets, std::span<const double> values,
+        double cap = std::numeric_limits<double>::infinity()) const;
 
     /// True if the bound of some key reaches `floor` (false proves that the
     /// table search's Similarity is below it).
@@ -130,6 +137,16 @@ private:
     [[nodiscard]] double gather_rows(std::span<const std::uint32_t> facets,
                                      std::span<const double> values,
                                      std::vector<std::size_t>& rows) const;
+    // the sums over `rows` of each coarse block's maxima (a thread-local
+    // vector, valid until this thread's next call)
+    [[nodiscard]] const std::vector<float>& coarse_sums(
+        std::span<const std::size_t> rows) const;
+    // the sums over `rows` of a fine block's maxima and of one slot's
+    // bounds (in row order: the same float sums wherever they are taken)
+    [[nodiscard]] float fine_block_sum(std::span<const std::size_t> rows,
+                                       std::uint32_t block) const;
+    [[nodiscard]] float slot_sum(std::span<const std::size_t> rows,
+                                 std::uint32_t slot) const;
     // calls visit(slot) for every slot whose bound reaches `floor`, in slot
     // order, until visit returns false
     template <typename Visit>

@@ -141,6 +141,19 @@ bool uses_rotation_search(Strategy s)
            s != Strategy::Spectrum && s != Strategy::D2MuRatioSpectrum;
 }
 
+namespace {
+
+// True for the strategies that score all four channels (Combined alone or
+// fused with the global descriptors).
+bool uses_all_channels(Strategy s)
+{
+    return s == Strategy::Combined || s == Strategy::CombinedD2 ||
+           s == Strategy::CombinedD2Mu || s == Strategy::CombinedD2MuRatio ||
+           s == Strategy::CombinedD2MuRatioSpectrum;
+}
+
+}  // namespace
+
 std::optional<Strategy> strategy_from_string(std::string_view name)
 {
     for (const Strategy s : kStrategies)
@@ -229,9 +242,9 @@ private:
 // Relative margin taken off a normalised floor before it is passed to the
 // table search as a raw one, against the rounding of the normalisation.
 constexpr double kFloorMargin = 1e-9;
-// Overlap bounds an index keeps for its next queries (one per concurrent
-// query).
-constexpr std::size_t kPooledOverlapBounds = 2;
+// Overlap bounds an index keeps for its next queries (one per channel: a
+// combined query's four).
+constexpr std::size_t kPooledOverlapBounds = 4;
 // What normalized_similarity() returns for a candidate its overlap bound
 // rules out (below any floor, like -1 for one a search found below it).
 constexpr double kRuledOut = -2.0;
@@ -798,31 +811,57 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
         for (const Channel c : kChannels)
             (void)qd.get(c, rot == RotationSearch::Table ? Spread::Graph
                                                          : Spread::Exact);
-    // The overlap bound of the relation channel, which the seed
-    // strategies search over every candidate, when there are enough
-    // candidates to repay building it. Choice: not for Combined alone,
-    // whose channel floors (what the mean still needs given the other
-    // channels' rank bounds) are too low for the bound to rule much out
-    // (10 000 synthetic entries: 3.3 s a query with it, 2.9 s without);
-    // for the combinations with the global descriptors, which set higher
-    // floors, it rules out about half the candidates before any search
-    // (100 000 entries: 1.6 s against 2.1 s; docs/retrieval.md).
+    // The query's overlap bounds, when there are enough candidates to
+    // repay building them (about 40 ms each): the relation channel's for
+    // every strategy with a rotation search but Combined, and for those
+    // that score all four channels the salience channels' too (one value
+    // level: a part's value rounds up to 1). A candidate of these is ruled
+    // out when the channels' overlap bounds cannot give the mean what it
+    // needs, and each channel's search gets the floor the tighter bounds
+    // leave. Choice, measured on synthetic databases (docs/retrieval.md,
+    // "Speed and scale"): Combined, whose floors are too low for the
+    // relation channel's bound alone to pay, gains from the four at 3 000
+    // candidates (0.69 s a query against 1.18 s) and breaks even at
+    // 1 000; the fusions with the global descriptors, whose global term
+    // already bounds them well, break even at 50 000 (0.21 s) and gain at
+    // 100 000 (0.58 s against 1.10 s).
     struct OverlapLease
     {
-        const Impl& impl;
+        const Impl* impl = nullptr;
         std::unique_ptr<TableOverlapBound> bound{};
-        ~OverlapLease() { impl.give_back(std::move(bound)); }
-    } relation_overlap{s};
-    if (rot == RotationSearch::Table && options.use_bounds &&
-        candidates.size() >= options.overlap_bound_candidates &&
-        uses_rotation_search(options.strategy) &&
-        options.strategy != Strategy::Combined)
+        OverlapLease() = default;
+        OverlapLease(const OverlapLease&) = delete;
+        OverlapLease& operator=(const OverlapLease&) = delete;
+        ~OverlapLease()
+        {
+            if (impl != nullptr)
+                impl->give_back(std::move(bound));
+        }
+    };
+    std::array<OverlapLease, kChannelCount> overlaps{};
+    const bool is_bounded = rot == RotationSearch::Table &&
+                            options.use_bounds &&
+                            uses_rotation_search(options.strategy);
+    const std::size_t n = candidates.size();
+    const bool with_salience = is_bounded &&
+                               uses_all_channels(options.strategy) &&
+                               n >= (options.strategy == Strategy::Combined
+                                         ? options.overlap_bound_candidates
+                                         : options.salience_overlap_candidates);
+    const bool with_relation =
+        is_bounded &&
+        (with_salience || (options.strategy != Strategy::Combined &&
+                           n >= options.overlap_bound_candidates));
+    for (const Channel c : kChannels)
     {
-        relation_overlap.bound =
-            s.take_overlap(qd.get(Channel::Relation, Spread::Graph), mir, 1);
+        if (!(c == Channel::Relation ? with_relation : with_salience))
+            continue;
+        OverlapLease& lease = overlaps[channel_index(c)];
+        lease.impl = &s;
+        lease.bound = s.take_overlap(qd.get(c, Spread::Graph), mir, 1);
     }
     const auto overlap_of = [&](Channel ch) -> const TableOverlapBound* {
-        return ch == Channel::Relation ? relation_overlap.bound.get() : nullptr;
+        return overlaps[channel_index(ch)].bound.get();
     };
     std::atomic<std::size_t> ruled_out{0};
     const auto channel_score = [&](Channel ch) {
@@ -904,19 +943,55 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
             // With the query's overlap bound of the relation channel, a
             // candidate whose relation score cannot give the mean what it
             // needs of it, given the other channels' bounds, is ruled out
-            // without a search (a walk of the bound's block maxima).
+            // without a search (a walk of the bound's block maxima, which
+            // stops at the first table that reaches).
+            const std::size_t rc = channel_index(Channel::Relation);
+            const auto mass_of = [&](std::size_t c) {
+                return std::max(qd.get(kChannels[c], Spread::Graph).mass,
+                                s.prepared[i].graph_signature[c].mass);
+            };
             const TableOverlapBound* overlap = overlap_of(Channel::Relation);
             if (overlap != nullptr)
             {
-                const std::size_t rc = channel_index(Channel::Relation);
-                const double m =
-                    std::max(qd.get(Channel::Relation, Spread::Graph).mass,
-                             s.prepared[i].graph_signature[rc].mass);
+                const double m = mass_of(rc);
                 const double need = count * floor - (rest - bounds[rc]) - 1e-9;
                 if (m > 0.0 && need > 0.0 &&
                     !overlap->may_reach(s.prepared[i].part_facets,
                                         s.prepared[i].part_values[rc],
                                         need * m * (1.0 - kFloorMargin)))
+                {
+                    ruled_out.fetch_add(1, std::memory_order_relaxed);
+                    return -1.0;
+                }
+            }
+            // Then each channel's overlap bound (the best over every table)
+            // where it is below the rank bound, the loosest rank bound
+            // first, until the mean is ruled out or every channel is
+            // bounded.
+            std::array<std::size_t, kChannelCount> loosest = order;
+            std::stable_sort(loosest.begin(), loosest.end(),
+                             [&](std::size_t x, std::size_t y) {
+                                 return bounds[x] > bounds[y];
+                             });
+            for (const std::size_t c : loosest)
+            {
+                const TableOverlapBound* o = overlap_of(kChannels[c]);
+                const double m = mass_of(c);
+                if (o == nullptr || !(m > 0.0))
+                    continue;
+                // The search for the maximum stops once it reaches the
+                // cap, which it then is no bound below.
+                const double cap = bounds[c] * m;
+                const double raw =
+                    o->upper_bound(s.prepared[i].part_facets,
+                                   s.prepared[i].part_values[c], cap);
+                if (raw < cap)
+                    bounds[c] =
+                        std::min(bounds[c], raw / m * (1.0 + kFloorMargin));
+                rest = 0.0;
+                for (const double x : bounds)
+                    rest += x;
+                if (rest < count * floor - 1e-9)
                 {
                     ruled_out.fetch_add(1, std::memory_order_relaxed);
                     return -1.0;

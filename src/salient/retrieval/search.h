@@ -124,6 +124,14 @@ inline constexpr AccurateSearchOptions kSearchAccurateBudget = [] {
 /// rotational searches it saves: measured in docs/retrieval.md.
 inline constexpr std::size_t kOverlapBoundCandidates = 1000;
 
+/// Table-mode queries of the fusions of combined with the global
+/// descriptors against at least this many candidates also build the
+/// query's overlap bounds of the three salience channels
+/// (SearchOptions::salience_overlap_candidates). Choice: where building
+/// them (three more of about 40 ms) starts to pay on synthetic databases:
+/// measured in docs/retrieval.md.
+inline constexpr std::size_t kSalienceOverlapCandidates = 50000;
+
 /// Models the hybrid search ranks again with the accurate search
 /// (SearchOptions::accurate_rerank, `--rotation hybrid`). Choice: measured
 /// on psb-dev in docs/retrieval.md.
@@ -164,9 +172,17 @@ struct SearchOptions
     /// floor only; the results are the same either way. The combinations
     /// with the global descriptors (CombinedD2 and the fused ones) use it
     /// for their relation channel, and rule out a candidate whose relation
-    /// score cannot give the mean what it needs; Combined alone does not
-    /// (measured slower). 0 always, SIZE_MAX never.
+    /// score cannot give the mean what it needs; Combined alone builds the
+    /// overlap bounds of all four channels instead (the relation's alone
+    /// was measured slower) and rules out a candidate whose four bounds
+    /// cannot give the mean what it needs. 0 always, SIZE_MAX never.
     std::size_t overlap_bound_candidates = kOverlapBoundCandidates;
+    /// Table-mode queries of the combinations with the global descriptors
+    /// with at least this many candidates also build the overlap bounds of
+    /// the salience channels (one value level each), as Combined does from
+    /// overlap_bound_candidates; the results are the same either way. 0
+    /// always, SIZE_MAX never.
+    std::size_t salience_overlap_candidates = kSalienceOverlapCandidates;
     /// Beyond the seed: with RotationSearch::Table and M > 0, the table
     /// ranking's best M models are ranked again by the same strategy with
     /// the accurate search (`accurate`'s budget) and come first, in that
