@@ -9,7 +9,8 @@
 "use strict";
 
 const $ = (id) => document.getElementById(id);
-const kDefaults = { strategy: "combined-d2-mu-ratio-spectrum", top: "10", refine: "8", rotation: "table", mirror: "1" };
+// the strategy's default and choices come from the server (/api/models)
+const kDefaults = { strategy: "", top: "10", refine: "8", rotation: "table", mirror: "1" };
 
 function readState() {
   const q = new URLSearchParams(window.location.search);
@@ -314,6 +315,9 @@ async function main() {
     const list = await getJson("/api/models");
     models = list.models;
     for (const m of models) byId.set(m.id, m);
+    kDefaults.strategy = list.default_strategy;
+    $("strategy").replaceChildren(...list.strategies.map((st) =>
+      el("option", { value: st.name }, st.description)));
     $("database").textContent = list.database + ": " + list.count + " models, " + list.indexed + " indexed";
     await render();
     document.body.dataset.state = "ready";

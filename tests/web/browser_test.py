@@ -42,6 +42,9 @@ class Dom(html.parser.HTMLParser):
         self.part_rows = 0
         self.body_state = None
         self.model_title = ""
+        self.strategies = []   # (value, text) of the strategy choice
+        self._option = None
+        self._in_strategy = False
         self._card = None
         self._span = None
         self._in_title = False
@@ -62,6 +65,11 @@ class Dom(html.parser.HTMLParser):
             self.part_rows += 1
         if tag == "h2" and a.get("id") == "model-title":
             self._in_title = True
+        if tag == "select":
+            self._in_strategy = a.get("id") == "strategy"
+        if tag == "option" and self._in_strategy:
+            self._option = [a.get("value"), ""]
+            self.strategies.append(self._option)
 
     def handle_endtag(self, tag):
         if tag == "span":
@@ -70,12 +78,18 @@ class Dom(html.parser.HTMLParser):
             self._card = None
         if tag == "h2":
             self._in_title = False
+        if tag == "option":
+            self._option = None
+        if tag == "select":
+            self._in_strategy = False
 
     def handle_data(self, data):
         if self._card is not None and self._span:
             self._card["spans"][self._span] += data
         if self._in_title:
             self.model_title += data
+        if self._option is not None:
+            self._option[1] += data
 
 
 def fail(message):
@@ -313,7 +327,8 @@ def main():
         root = "http://127.0.0.1:%d" % port
 
         with urllib.request.urlopen(root + "/api/models", timeout=TIMEOUT_S) as r:
-            models = json.load(r)["models"]
+            listing = json.load(r)
+        models = listing["models"]
         by_name = {m["name"]: m for m in models}
         query = by_name["s3.ply"]
         with urllib.request.urlopen("%s/api/models/%d" % (root, query["id"]), timeout=TIMEOUT_S) as r:
@@ -354,6 +369,10 @@ def main():
             fail("parts table has %d rows, the model %d parts" % (dom.part_rows, query_parts))
         if "s3.ply" not in dom.model_title:
             fail("model view shows %r, not the query" % dom.model_title)
+        offered = [(v, t) for v, t in dom.strategies]
+        listed = [(st["name"], st["description"]) for st in listing["strategies"]]
+        if offered != listed or not listed:
+            fail("the strategy choice offers %s, the server lists %s" % (offered, listed))
 
         # a query by upload, then its link in the browser
         upload = os.path.join(tmp, "upload.ply")

@@ -80,6 +80,18 @@ TEST(WebServer, ListsTheModelsOfTheStore)
         store.load_all(retrieval::LoadParts::WithoutArrays);
     ASSERT_EQ(j["count"], models.size());
     ASSERT_EQ(j["models"].size(), models.size());
+    // the strategies a query may name, in the library's order, and the
+    // default of a query that names none
+    const auto strategies = retrieval::all_strategies();
+    ASSERT_EQ(j["strategies"].size(), strategies.size());
+    for (std::size_t i = 0; i < strategies.size(); ++i)
+    {
+        EXPECT_EQ(j["strategies"][i]["name"],
+                  retrieval::to_string(strategies[i]));
+        EXPECT_EQ(j["strategies"][i]["description"],
+                  retrieval::describe(strategies[i]));
+    }
+    EXPECT_EQ(j["default_strategy"], web::QueryParameters{}.strategy);
     EXPECT_EQ(j["indexed"], models.size() - 1) << "broken.off failed";
     for (std::size_t i = 0; i < models.size(); ++i)
     {

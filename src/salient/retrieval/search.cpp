@@ -134,6 +134,46 @@ std::string_view to_string(Strategy s)
     return "unknown";
 }
 
+std::string_view describe(Strategy s)
+{
+    switch (s)
+    {
+        case Strategy::Relation:
+            return "relation (coarse, §3.3.1)";
+        case Strategy::Protrusion:
+            return "protrusion (fine)";
+        case Strategy::BoundaryStrength:
+            return "boundary strength (fine)";
+        case Strategy::RelativeSize:
+            return "relative size (fine)";
+        case Strategy::Combined:
+            return "combined (all four)";
+        case Strategy::D2:
+            return "D2 shape distribution";
+        case Strategy::CombinedD2:
+            return "combined + D2";
+        case Strategy::Mu:
+            return "mu distribution";
+        case Strategy::D2Mu:
+            return "D2 + mu";
+        case Strategy::CombinedD2Mu:
+            return "combined + D2 + mu";
+        case Strategy::Ratio:
+            return "geodesic / Euclidean ratios";
+        case Strategy::D2MuRatio:
+            return "D2 + mu + ratios";
+        case Strategy::CombinedD2MuRatio:
+            return "combined + D2 + mu + ratios";
+        case Strategy::Spectrum:
+            return "Laplace–Beltrami spectrum";
+        case Strategy::D2MuRatioSpectrum:
+            return "D2 + mu + ratios + spectrum";
+        case Strategy::CombinedD2MuRatioSpectrum:
+            return "combined + D2 + mu + ratios + spectrum";
+    }
+    return "unknown";
+}
+
 bool uses_rotation_search(Strategy s)
 {
     return s != Strategy::D2 && s != Strategy::Mu && s != Strategy::D2Mu &&

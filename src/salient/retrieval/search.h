@@ -88,6 +88,9 @@ enum class Strategy : std::uint8_t
 /// combined-d2-mu-ratio, spectrum, d2-mu-ratio-spectrum,
 /// combined-d2-mu-ratio-spectrum.
 [[nodiscard]] std::string_view to_string(Strategy strategy);
+/// A short description for a user interface, e.g. "relation (coarse,
+/// §3.3.1)" or "combined + D2 + mu + ratios + spectrum".
+[[nodiscard]] std::string_view describe(Strategy strategy);
 /// The strategy with that command-line name, if any.
 [[nodiscard]] std::optional<Strategy> strategy_from_string(
     std::string_view name);

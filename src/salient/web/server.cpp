@@ -544,10 +544,18 @@ struct Server::Impl
         json list = json::array();
         for (const ModelRecord& m : models)
             list.push_back(model_summary_json(m));
+        // the strategies a query may name, for the page's choice (one list,
+        // the library's)
+        json strategies = json::array();
+        for (const retrieval::Strategy st : retrieval::all_strategies())
+            strategies.push_back({{"name", retrieval::to_string(st)},
+                                  {"description", retrieval::describe(st)}});
         send_json(res, 200,
                   {{"database", database},
                    {"count", models.size()},
                    {"indexed", index.size()},
+                   {"strategies", strategies},
+                   {"default_strategy", QueryParameters{}.strategy},
                    {"models", list}});
     }
 
