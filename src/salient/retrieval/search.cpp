@@ -852,7 +852,7 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
             (void)qd.get(c, rot == RotationSearch::Table ? Spread::Graph
                                                          : Spread::Exact);
     // The query's overlap bounds, when there are enough candidates to
-    // repay building them (about 40 ms each): the relation channel's for
+    // repay building them (about 30 ms each): the relation channel's for
     // every strategy with a rotation search but Combined, and for those
     // that score all four channels the salience channels' too (one value
     // level: a part's value rounds up to 1). A candidate of these is ruled
@@ -861,10 +861,11 @@ SearchResult SearchIndex::rank_among(const SearchEntry& query,
     // leave. Choice, measured on synthetic databases (docs/retrieval.md,
     // "Speed and scale"): Combined, whose floors are too low for the
     // relation channel's bound alone to pay, gains from the four at 3 000
-    // candidates (0.69 s a query against 1.18 s) and breaks even at
-    // 1 000; the fusions with the global descriptors, whose global term
-    // already bounds them well, break even at 50 000 (0.21 s) and gain at
-    // 100 000 (0.58 s against 1.10 s).
+    // candidates (1.03 s a query against 1.38 s; 2.1 s against 4.2 s at
+    // 10 000) and loses a little at 1 000; the fusions with the global
+    // descriptors, whose global term already bounds them well, gain from
+    // about 50 000 (0.24 s against 0.32 s) and at 100 000 (0.67 s against
+    // 1.10 s).
     struct OverlapLease
     {
         const Impl* impl = nullptr;

@@ -131,7 +131,7 @@ inline constexpr std::size_t kOverlapBoundCandidates = 1000;
 /// descriptors against at least this many candidates also build the
 /// query's overlap bounds of the three salience channels
 /// (SearchOptions::salience_overlap_candidates). Choice: where building
-/// them (three more of about 40 ms) starts to pay on synthetic databases:
+/// them (three more of about 30 ms) starts to pay on synthetic databases:
 /// measured in docs/retrieval.md.
 inline constexpr std::size_t kSalienceOverlapCandidates = 50000;
 
