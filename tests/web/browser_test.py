@@ -132,8 +132,9 @@ class DevTools:
         self._next_id = 0
         self.session = None
 
-    def call(self, method, params=None, session=True):
-        """Sends one command and returns its result (events are dropped)."""
+    def call(self, method, params=None, session=True, tolerate=False):
+        """Sends one command and returns its result (events are dropped); an
+        error fails the test, or gives None with `tolerate`."""
         self._next_id += 1
         message = {"id": self._next_id, "method": method, "params": params or {}}
         if session and self.session:
@@ -146,6 +147,8 @@ class DevTools:
                 answer = json.loads(raw)
                 if answer.get("id") == self._next_id:
                     if "error" in answer:
+                        if tolerate:
+                            return None
                         fail("DevTools %s: %s" % (method, answer["error"]))
                     return answer.get("result", {})
             left = deadline - time.monotonic()
@@ -162,12 +165,24 @@ class DevTools:
                                  {"targetId": target, "flatten": True},
                                  session=False)["sessionId"]
 
-    def eval(self, expression):
+    def eval(self, expression, tolerate=False):
+        """The value of `expression` in the page; an exception fails the
+        test, or gives None with `tolerate` (a page still loading)."""
         r = self.call("Runtime.evaluate", {"expression": expression, "returnByValue": True,
-                                           "awaitPromise": True})
-        if "exceptionDetails" in r:
+                                           "awaitPromise": True}, tolerate=tolerate)
+        if r is None or "exceptionDetails" in r:
+            if tolerate:
+                return None
             fail("page: %s raised %s" % (expression, r["exceptionDetails"]))
         return r["result"].get("value")
+
+    def wait_for(self, expression, what, deadline):
+        """Polls until `expression` is true in the page (errors while the
+        page loads count as false)."""
+        while self.eval(expression, tolerate=True) is not True:
+            if time.monotonic() > deadline:
+                fail("model view: %s never happened" % what)
+            time.sleep(0.1)
 
     def mouse(self, kind, x, y, button="none", buttons=0, modifiers=0, clicks=1, **extra):
         params = {"type": kind, "x": x, "y": y, "button": button, "buttons": buttons,
@@ -220,14 +235,9 @@ def check_model_view(chromium, profile, url):
     try:
         tools.open(url)
         deadline = time.monotonic() + TIMEOUT_S
-        while tools.eval("document.body.dataset.state || ''") != "ready":
-            if time.monotonic() > deadline:
-                fail("model view: the page never got ready")
-            time.sleep(0.1)
-        while tools.eval("view.mesh ? 1 : 0") != 1:
-            if time.monotonic() > deadline:
-                fail("model view: no mesh drawn")
-            time.sleep(0.1)
+        tools.wait_for("document.body !== null && document.body.dataset.state === 'ready'",
+                       "the page getting ready", deadline)
+        tools.wait_for("view.mesh !== null", "drawing the mesh", deadline)
         rect = json.loads(tools.eval(
             "(() => { const c = document.getElementById('model-canvas'); c.scrollIntoView();"
             " const r = c.getBoundingClientRect();"
