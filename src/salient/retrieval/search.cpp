@@ -25,23 +25,55 @@
 namespace salient::retrieval {
 namespace {
 
-constexpr std::array<Strategy, 16> kStrategies = {
-    Strategy::Relation,
-    Strategy::Protrusion,
-    Strategy::BoundaryStrength,
-    Strategy::RelativeSize,
-    Strategy::Combined,
-    Strategy::D2,
-    Strategy::CombinedD2,
-    Strategy::Mu,
-    Strategy::D2Mu,
-    Strategy::CombinedD2Mu,
-    Strategy::Ratio,
-    Strategy::D2MuRatio,
-    Strategy::CombinedD2MuRatio,
-    Strategy::Spectrum,
-    Strategy::D2MuRatioSpectrum,
-    Strategy::CombinedD2MuRatioSpectrum};
+// Every strategy's command-line name and description, in declaration
+// order (the table is indexed by the enum's value).
+struct StrategyInfo
+{
+    Strategy strategy;
+    std::string_view name;
+    std::string_view description;
+};
+constexpr std::array<StrategyInfo, 16> kStrategyInfo = {{
+    {Strategy::Relation, "relation", "relation (coarse, §3.3.1)"},
+    {Strategy::Protrusion, "protrusion", "protrusion (fine)"},
+    {Strategy::BoundaryStrength, "boundary", "boundary strength (fine)"},
+    {Strategy::RelativeSize, "size", "relative size (fine)"},
+    {Strategy::Combined, "combined", "combined (all four)"},
+    {Strategy::D2, "d2", "D2 shape distribution"},
+    {Strategy::CombinedD2, "combined-d2", "combined + D2"},
+    {Strategy::Mu, "mu", "mu distribution"},
+    {Strategy::D2Mu, "d2-mu", "D2 + mu"},
+    {Strategy::CombinedD2Mu, "combined-d2-mu", "combined + D2 + mu"},
+    {Strategy::Ratio, "ratio", "geodesic / Euclidean ratios"},
+    {Strategy::D2MuRatio, "d2-mu-ratio", "D2 + mu + ratios"},
+    {Strategy::CombinedD2MuRatio, "combined-d2-mu-ratio",
+     "combined + D2 + mu + ratios"},
+    {Strategy::Spectrum, "spectrum", "Laplace–Beltrami spectrum"},
+    {Strategy::D2MuRatioSpectrum, "d2-mu-ratio-spectrum",
+     "D2 + mu + ratios + spectrum"},
+    {Strategy::CombinedD2MuRatioSpectrum, "combined-d2-mu-ratio-spectrum",
+     "combined + D2 + mu + ratios + spectrum"},
+}};
+static_assert([] {
+    for (std::size_t i = 0; i < kStrategyInfo.size(); ++i)
+        if (static_cast<std::size_t>(kStrategyInfo[i].strategy) != i)
+            return false;
+    return true;
+}());
+
+constexpr std::array<Strategy, kStrategyInfo.size()> kStrategies = [] {
+    std::array<Strategy, kStrategyInfo.size()> out{};
+    for (std::size_t i = 0; i < out.size(); ++i)
+        out[i] = kStrategyInfo[i].strategy;
+    return out;
+}();
+
+// The strategy's row of kStrategyInfo, or null for a value outside the enum.
+const StrategyInfo* info_of(Strategy s)
+{
+    const auto i = static_cast<std::size_t>(s);
+    return i < kStrategyInfo.size() ? &kStrategyInfo[i] : nullptr;
+}
 
 // Exact evaluations are run in batches of this many candidates (in bound
 // order) between two checks of the stopping rule: enough to keep both
@@ -96,82 +128,14 @@ std::size_t channel_index(Channel c)
 
 std::string_view to_string(Strategy s)
 {
-    switch (s)
-    {
-        case Strategy::Relation:
-            return "relation";
-        case Strategy::Protrusion:
-            return "protrusion";
-        case Strategy::BoundaryStrength:
-            return "boundary";
-        case Strategy::RelativeSize:
-            return "size";
-        case Strategy::Combined:
-            return "combined";
-        case Strategy::D2:
-            return "d2";
-        case Strategy::CombinedD2:
-            return "combined-d2";
-        case Strategy::Mu:
-            return "mu";
-        case Strategy::D2Mu:
-            return "d2-mu";
-        case Strategy::CombinedD2Mu:
-            return "combined-d2-mu";
-        case Strategy::Ratio:
-            return "ratio";
-        case Strategy::D2MuRatio:
-            return "d2-mu-ratio";
-        case Strategy::CombinedD2MuRatio:
-            return "combined-d2-mu-ratio";
-        case Strategy::Spectrum:
-            return "spectrum";
-        case Strategy::D2MuRatioSpectrum:
-            return "d2-mu-ratio-spectrum";
-        case Strategy::CombinedD2MuRatioSpectrum:
-            return "combined-d2-mu-ratio-spectrum";
-    }
-    return "unknown";
+    const StrategyInfo* info = info_of(s);
+    return info != nullptr ? info->name : "unknown";
 }
 
 std::string_view describe(Strategy s)
 {
-    switch (s)
-    {
-        case Strategy::Relation:
-            return "relation (coarse, §3.3.1)";
-        case Strategy::Protrusion:
-            return "protrusion (fine)";
-        case Strategy::BoundaryStrength:
-            return "boundary strength (fine)";
-        case Strategy::RelativeSize:
-            return "relative size (fine)";
-        case Strategy::Combined:
-            return "combined (all four)";
-        case Strategy::D2:
-            return "D2 shape distribution";
-        case Strategy::CombinedD2:
-            return "combined + D2";
-        case Strategy::Mu:
-            return "mu distribution";
-        case Strategy::D2Mu:
-            return "D2 + mu";
-        case Strategy::CombinedD2Mu:
-            return "combined + D2 + mu";
-        case Strategy::Ratio:
-            return "geodesic / Euclidean ratios";
-        case Strategy::D2MuRatio:
-            return "D2 + mu + ratios";
-        case Strategy::CombinedD2MuRatio:
-            return "combined + D2 + mu + ratios";
-        case Strategy::Spectrum:
-            return "Laplace–Beltrami spectrum";
-        case Strategy::D2MuRatioSpectrum:
-            return "D2 + mu + ratios + spectrum";
-        case Strategy::CombinedD2MuRatioSpectrum:
-            return "combined + D2 + mu + ratios + spectrum";
-    }
-    return "unknown";
+    const StrategyInfo* info = info_of(s);
+    return info != nullptr ? info->description : "unknown";
 }
 
 bool uses_rotation_search(Strategy s)
